@@ -1,0 +1,46 @@
+cmake_minimum_required(VERSION 3.22)
+project(breathcam VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo)
+endif()
+
+option(BREATHCAM_BUILD_TESTS "Build the unit tests" ON)
+option(BREATHCAM_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(BREATHCAM_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+if(BREATHCAM_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs aruco calib3d)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+
+# One library per pipeline stage; each exposes a namespaced alias breathcam::<stage>.
+add_subdirectory(src/io)
+add_subdirectory(src/calib)
+add_subdirectory(src/sim)
+add_subdirectory(src/app)
+
+if(BREATHCAM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(BREATHCAM_BUILD_BENCH AND NOT BREATHCAM_SANITIZE)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,10 @@
+#pragma once
+// The breathcam subcommands: each registers itself on the CLI11 app.
+#include <CLI/CLI.hpp>
+
+namespace breathcam::app {
+
+void add_simulate_command(CLI::App& app);
+void add_inspect_command(CLI::App& app);
+
+}  // namespace breathcam::app

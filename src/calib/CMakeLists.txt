@@ -1,0 +1,7 @@
+add_library(breathcam_calib
+  board_geometry.cpp)
+add_library(breathcam::calib ALIAS breathcam_calib)
+target_include_directories(breathcam_calib PUBLIC ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(breathcam_calib
+  PUBLIC breathcam::io opencv_core opencv_aruco
+  PRIVATE opencv_imgproc)

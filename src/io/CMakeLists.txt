@@ -1,0 +1,17 @@
+add_library(breathcam_io
+  error.cpp
+  json_util.cpp
+  board_file.cpp
+  camera_file.cpp
+  frame_index.cpp
+  png.cpp
+  session.cpp
+  session_writer.cpp
+  frame_source.cpp
+  volume_csv.cpp
+  atomic_write.cpp)
+add_library(breathcam::io ALIAS breathcam_io)
+target_include_directories(breathcam_io PUBLIC ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(breathcam_io
+  PUBLIC Eigen3::Eigen
+  PRIVATE nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs)

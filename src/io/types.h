@@ -1,0 +1,95 @@
+#pragma once
+/// Plain data passed between pipeline stages. Units: metres, millimetres for
+/// depth pixels, millilitres, seconds (see shared/spec/formats.md).
+#include <Eigen/Geometry>
+
+#include <array>
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace breathcam {
+
+/// Pinhole intrinsics of one camera (Open3D PinholeCameraIntrinsic).
+/// Pixel (u, v) integer coordinates are pixel centres: u = fx·x/z + cx.
+struct Intrinsics {
+  int width = 0;   ///< pixels
+  int height = 0;  ///< pixels
+  double fx = 0, fy = 0, cx = 0, cy = 0;
+  /// OpenCV order k1, k2, p1, p2, k3; std::nullopt when the file has none.
+  std::optional<std::array<double, 5>> distortion;
+};
+
+/// uint16 depth image: millimetres along the optical axis, 0 = no measurement.
+struct DepthImage {
+  int width = 0, height = 0;
+  std::vector<uint16_t> mm;  ///< row-major, width*height
+  uint16_t at(int u, int v) const { return mm[static_cast<size_t>(v) * width + u]; }
+};
+
+/// Grey (IR) image, 8 or 16 bits per pixel, pixel-aligned with depth.
+struct GreyImage {
+  int width = 0, height = 0;
+  int bits = 8;                  ///< 8 or 16
+  std::vector<uint16_t> values;  ///< row-major, width*height
+};
+
+/// 8-bit RGB image, pixel-aligned with depth.
+struct ColorImage {
+  int width = 0, height = 0;
+  std::vector<uint8_t> rgb;  ///< row-major, 3 bytes per pixel
+};
+
+/// One capture of one camera.
+struct Frame {
+  int camera = 0;     ///< index into the source's camera list
+  int64_t index = 0;  ///< frame number within this camera's stream
+  double t_s = 0;     ///< capture time, session clock
+  DepthImage depth;
+  std::optional<GreyImage> ir;
+  std::optional<ColorImage> color;
+};
+
+/// ChArUco calibration board (spec §2).
+struct Board {
+  std::string type = "charuco";
+  int squares_x = 7, squares_y = 5;
+  double square_length_m = 0.04;
+  double marker_length_m = 0.03;
+  std::string dictionary = "DICT_5X5_100";
+};
+
+/// Axis-aligned box in world metres.
+struct Roi {
+  Eigen::Vector3d min = Eigen::Vector3d::Zero();
+  Eigen::Vector3d max = Eigen::Vector3d::Zero();
+};
+
+/// Intrinsics and pose of one camera (Open3D PinholeCameraParameters).
+struct CameraParameters {
+  Intrinsics intrinsics;
+  /// world→camera rigid transform; camera frame x right, y down, z forward.
+  Eigen::Isometry3d world_to_camera = Eigen::Isometry3d::Identity();
+};
+
+/// Calibrated rig (spec §4).
+struct Rig {
+  Board board;
+  std::map<std::string, CameraParameters> cameras;
+  std::map<std::string, double> residual_mm;
+};
+
+/// What the reference instrument reported (reference.json).
+struct Reference {
+  double vt_ml = 0, rr_bpm = 0, it_s = 0;
+};
+
+/// One sample of a volume-time curve.
+struct VolumeSample {
+  double t_s = 0;
+  double volume_ml = 0;
+};
+
+}  // namespace breathcam

@@ -1,0 +1,89 @@
+#include "sim/breathing.h"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "io/error.h"
+
+namespace breathcam::sim {
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+
+double breath_volume(const Breath& b, double t) {
+  const double s = t - b.t_start_s;
+  if (s <= 0 || s >= b.ti_s + b.te_s) return 0;
+  if (s < b.ti_s) {
+    const double x = s / b.ti_s;
+    return b.flow == InspiratoryFlow::Constant ? b.vt_ml * x
+                                               : b.vt_ml * 0.5 * (1 - std::cos(kPi * x));
+  }
+  // Passive exponential expiration, shifted and scaled so it meets the
+  // baseline exactly at the end of the breath: peak-to-trough is vt_ml.
+  const double e = s - b.ti_s;
+  const double tail = std::exp(-b.te_s / b.tau_s);
+  return b.vt_ml * (std::exp(-e / b.tau_s) - tail) / (1 - tail);
+}
+}  // namespace
+
+BreathingCurve::BreathingCurve(std::vector<Breath> breaths) : breaths_(std::move(breaths)) {
+  std::sort(breaths_.begin(), breaths_.end(),
+            [](const Breath& a, const Breath& b) { return a.t_start_s < b.t_start_s; });
+  for (size_t i = 0; i < breaths_.size(); ++i) {
+    const Breath& b = breaths_[i];
+    if (!(b.ti_s > 0 && b.te_s > 0 && b.tau_s > 0 && b.vt_ml >= 0))
+      throw Error("breathing curve: breath " + std::to_string(i) + " has non-positive timing");
+    if (i > 0 && b.t_start_s < breaths_[i - 1].t_end_s() - 1e-9)
+      throw Error("breathing curve: breath " + std::to_string(i) + " overlaps the previous one");
+  }
+}
+
+BreathingCurve BreathingCurve::ventilator(const VentilatorSettings& s, double duration_s,
+                                          double phase_s) {
+  if (!(s.rr_bpm > 0 && s.it_s > 0 && s.it_s < 60.0 / s.rr_bpm))
+    throw Error("ventilator: need 0 < IT < 60/RR");
+  const double period = 60.0 / s.rr_bpm;
+  std::vector<Breath> breaths;
+  for (double t = -phase_s; t < duration_s + period; t += period) {
+    breaths.push_back({t, s.it_s, period - s.it_s, s.vt_ml, s.tau_s, InspiratoryFlow::Constant});
+  }
+  return BreathingCurve(std::move(breaths));
+}
+
+BreathingCurve BreathingCurve::spontaneous(const SpontaneousSettings& s, double duration_s,
+                                           uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> n01(0, 1);
+  auto varied = [&](double mean, double cv, double lo, double hi) {
+    return std::clamp(mean * (1 + cv * n01(rng)), mean * lo, mean * hi);
+  };
+  const double mean_period = 60.0 / s.rr_bpm;
+  std::vector<Breath> breaths;
+  double t = -mean_period * std::uniform_real_distribution<double>(0, 1)(rng);
+  while (t < duration_s + mean_period) {
+    bool in_apnea = false;
+    for (const Apnea& a : s.apneas) {
+      if (t + mean_period > a.start_s && t < a.start_s + a.duration_s) {
+        t = std::max(t, a.start_s + a.duration_s);
+        in_apnea = true;
+      }
+    }
+    if (in_apnea) continue;
+    const double period = varied(mean_period, s.rr_cv, 0.6, 1.6);
+    const double ti = std::min(varied(s.it_s, s.it_cv, 0.6, 1.5), 0.6 * period);
+    const double vt = varied(s.vt_ml, s.vt_cv, 0.4, 1.8);
+    breaths.push_back({t, ti, period - ti, vt, s.tau_s, InspiratoryFlow::HalfSine});
+    t += period;
+  }
+  return BreathingCurve(std::move(breaths));
+}
+
+double BreathingCurve::volume_ml(double t_s) const {
+  auto it = std::upper_bound(breaths_.begin(), breaths_.end(), t_s,
+                             [](double t, const Breath& b) { return t < b.t_start_s; });
+  if (it == breaths_.begin()) return 0;
+  return breath_volume(*std::prev(it), t_s);
+}
+
+}  // namespace breathcam::sim

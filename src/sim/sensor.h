@@ -1,0 +1,28 @@
+#pragma once
+/// Turns an exact depth rendering into what a time-of-flight camera reports.
+#include <cstdint>
+
+#include "io/types.h"
+#include "sim/camera.h"
+#include "sim/rasterize.h"
+
+namespace breathcam::sim {
+
+/// Kinect v2 axial noise σ in mm at depth z (m) and incidence angle θ (rad),
+/// Fankhauser et al. 2015: 1.5 − 0.5z + 0.3z² + 0.1·z^1.5·θ²/(π/2 − θ)².
+double kinect_axial_sigma_mm(double z_m, double theta_rad);
+
+/// Common-mode depth shift of one frame, mm: added to every pixel, plus
+/// radial_mm·r² where r = 1 at the image corners.
+struct CommonShift {
+  double offset_mm = 0;
+  double radial_mm = 0;
+};
+
+/// Applies the sensor model to a clean render: range and incidence limits,
+/// depth-edge jitter and flying pixels, axial noise, dropouts, common shifts,
+/// 1 mm quantisation. Deterministic for a given seed.
+DepthImage apply_sensor(const DepthRender& clean, const Intrinsics& in, const SensorModel& model,
+                        const CommonShift& shift, uint64_t seed);
+
+}  // namespace breathcam::sim

@@ -1,2 +1,22 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
+
+# breathcam_test(NAME SOURCES… LIBS …): one GoogleTest binary, each TEST a ctest case.
+function(breathcam_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/tests)
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "BREATHCAM_TEST_TMP=${CMAKE_BINARY_DIR}/test-tmp")
+endfunction()
+
+breathcam_test(io_tests
+  SOURCES io/frame_index_test.cpp io/png_test.cpp io/json_files_test.cpp io/session_test.cpp
+  LIBS breathcam::io opencv_core opencv_imgcodecs)
+breathcam_test(calib_tests
+  SOURCES calib/board_geometry_test.cpp
+  LIBS breathcam::calib)
+breathcam_test(sim_tests
+  SOURCES sim/breathing_test.cpp sim/phantom_test.cpp sim/sensor_test.cpp sim/board_render_test.cpp
+          sim/simulation_test.cpp
+  LIBS breathcam::sim breathcam::calib)

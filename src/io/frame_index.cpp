@@ -53,7 +53,7 @@ void write_frame_index(const std::string& path, const std::vector<IndexEntry>& e
                        const std::string& header_comment) {
   std::ostringstream out;
   if (!header_comment.empty()) out << "# " << header_comment << "\n";
-  out << "# timestamp path\n" << std::fixed << std::setprecision(6);
+  out << "# timestamp path\n" << std::fixed << std::setprecision(9);
   for (const auto& e : entries) out << e.t_s << " " << e.path << "\n";
   detail::atomic_write(path, out.str());
 }

@@ -31,8 +31,8 @@ PhantomShape PhantomShape::adult() {
   s.half_width_m = 0.18;
   s.height_m = 0.20;
   s.head_radii = {0.11, 0.085, 0.09};
-  s.rings = 48;
-  s.segments = 200;
+  s.rings = 40;
+  s.segments = 192;
   return s;
 }
 

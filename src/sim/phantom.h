@@ -22,8 +22,8 @@ struct PhantomShape {
   double abdomen_center = -0.40;  ///< abdomen bump centre (negative: towards the feet)
   double bump_width = 0.40;       ///< Gaussian width of each bump, fraction of half_length
   Eigen::Vector3d head_radii{0.07, 0.06, 0.055};  ///< head ellipsoid semi-axes
-  int rings = 40;      ///< tessellation: rings from the top to the outline
-  int segments = 160;  ///< tessellation: points around the outline
+  int rings = 32;      ///< tessellation: rings from the top to the outline
+  int segments = 128;  ///< tessellation: points around the outline (edges ≈ 2 px at 1 m)
 
   static PhantomShape infant();  ///< newborn manikin, as in the paper
   static PhantomShape adult();

@@ -5,6 +5,11 @@
 
 namespace breathcam::sim {
 
+void DepthRender::finish() {
+  for (float& v : z)
+    if (v > 0) v = 1.0f / v;
+}
+
 void DepthRender::reset(int w, int h) {
   width = w;
   height = h;
@@ -57,17 +62,33 @@ void draw_triangle(Projected a, Projected b, Projected c, int32_t face_id, Depth
   const double Iv = (B0 * a.iz + B1 * b.iz + B2 * c.iz) * inv_area;
   const double I0 = (C0 * a.iz + C1 * b.iz + C2 * c.iz) * inv_area;
   const double eps = -1e-9 * area;  // inclusive edges: no cracks between neighbours
+  const double A[3] = {A0, A1, A2}, B[3] = {B0, B1, B2}, Cc[3] = {C0, C1, C2};
+  const double invA[3] = {A0 != 0 ? 1 / A0 : 0, A1 != 0 ? 1 / A1 : 0, A2 != 0 ? 1 / A2 : 0};
   for (int v = v0; v <= v1; ++v) {
-    double e0 = A0 * u0 + B0 * v + C0, e1 = A1 * u0 + B1 * v + C1, e2 = A2 * u0 + B2 * v + C2;
+    // The covered span of this row, from the three half-planes A·u + B·v + C ≥ eps;
+    // one pixel of slack each side, the exact test below decides.
+    double lo = u0, hi = u1;
+    for (int k = 0; k < 3; ++k) {
+      const double rest = B[k] * v + Cc[k] - eps;
+      if (A[k] > 0) {
+        lo = std::max(lo, std::ceil(-rest * invA[k]) - 1);
+      } else if (A[k] < 0) {
+        hi = std::min(hi, std::floor(-rest * invA[k]) + 1);
+      } else if (rest < 0) {
+        hi = lo - 1;
+      }
+    }
+    if (lo > hi) continue;
+    const int ua = static_cast<int>(lo), ub = static_cast<int>(hi);
+    double e0 = A0 * ua + B0 * v + C0, e1 = A1 * ua + B1 * v + C1, e2 = A2 * ua + B2 * v + C2;
     float* zrow = &out.z[static_cast<size_t>(v) * out.width];
     int32_t* frow = &out.face[static_cast<size_t>(v) * out.width];
-    for (int u = u0; u <= u1; ++u, e0 += A0, e1 += A1, e2 += A2) {
+    for (int u = ua; u <= ub; ++u, e0 += A0, e1 += A1, e2 += A2) {
       if (e0 < eps || e1 < eps || e2 < eps) continue;
-      const double iz = Iu * u + Iv * v + I0;
-      if (iz <= 0) continue;
-      const float z = static_cast<float>(1.0 / iz);
-      if (zrow[u] == 0.0f || z < zrow[u]) {
-        zrow[u] = z;
+      // The buffer holds 1/z while drawing: larger is nearer, no division per sample.
+      const float iz = static_cast<float>(Iu * u + Iv * v + I0);
+      if (iz > zrow[u]) {
+        zrow[u] = iz;
         frow[u] = face_id;
       }
     }

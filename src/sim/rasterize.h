@@ -18,11 +18,14 @@ struct DepthRender {
   std::vector<uint8_t> materials;        ///< per drawn face
 
   void reset(int w, int h);
+  /// Converts the working 1/z buffer into z; call once after the last rasterize().
+  void finish();
 };
 
 /// Draws V (world) / F with camera pose T (world→camera) into out, keeping the
-/// nearest surface. Faces seen from behind are culled; faces crossing the
-/// near plane are clipped. Pixel (u, v) samples the ray through its centre.
+/// nearest surface. While drawing, out.z holds 1/z; call out.finish() after the last mesh. Faces
+/// seen from behind are culled; faces crossing the near plane are clipped. Pixel (u, v) samples the
+/// ray through its centre.
 void rasterize(const std::vector<Eigen::Vector3d>& V, const std::vector<Eigen::Vector3i>& F,
                uint8_t material, const Eigen::Isometry3d& world_to_camera, const Intrinsics& in,
                DepthRender& out);

@@ -1,5 +1,6 @@
 #include "sim/rng.h"
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -31,8 +32,11 @@ double normal_quantile(double p) {
 
 const float* FastRng::table() {
   static const std::vector<float> t = [] {
-    std::vector<float> v(65536);
-    for (int i = 0; i < 65536; ++i) v[i] = static_cast<float>(normal_quantile((i + 0.5) / 65536.0));
+    // Quantiles at i/4096, the ends pulled in to p = 1/131072 (±4.4σ).
+    std::vector<float> v(4097);
+    for (int i = 0; i <= 4096; ++i)
+      v[i] = static_cast<float>(
+          normal_quantile(std::clamp(i / 4096.0, 1.0 / 131072, 1 - 1.0 / 131072)));
     return v;
   }();
   return t.data();

@@ -18,22 +18,30 @@ inline uint64_t mix_seed(uint64_t a, uint64_t b, uint64_t c = 0) {
   return splitmix64(s);
 }
 
-/// Standard normal and uniform samples. normal() uses a 65 536-entry inverse-CDF
-/// table (exact quantiles; tails beyond ±4.3σ are cut), ~1 ns a sample.
+/// Standard normal and uniform samples. normal() interpolates a 4097-entry
+/// inverse-CDF table (16 KB, stays in L1) with 16 random bits: variance within
+/// 0.2 % of 1, tails beyond ±4.4σ cut; ~1 ns a sample.
 class FastRng {
  public:
   explicit FastRng(uint64_t seed) : state_(seed) {}
   uint64_t next() { return splitmix64(state_); }
   double uniform() { return (next() >> 11) * 0x1.0p-53; }
+  /// Standard normal from 16 random bits.
+  static float normal_from_bits(uint16_t bits) {
+    const float* t = table();
+    const int i = bits >> 4;
+    const float f = ((bits & 15) + 0.5f) * (1.0f / 16);
+    return t[i] + f * (t[i + 1] - t[i]);
+  }
   float normal() {
     if (left_ == 0) {
       bits_ = next();
       left_ = 4;
     }
-    const uint16_t i = static_cast<uint16_t>(bits_);
+    const uint16_t b = static_cast<uint16_t>(bits_);
     bits_ >>= 16;
     --left_;
-    return table()[i];
+    return normal_from_bits(b);
   }
 
  private:

@@ -37,6 +37,7 @@ void Scene::render(const std::vector<Eigen::Vector3d>& torso_vertices, const Sim
   rasterize(mattress_top_.vertices, mattress_top_.faces, kMattressTop, T, K, out);
   rasterize(bed_.vertices, bed_.faces, kBed, T, K, out);
   rasterize(floor_.vertices, floor_.faces, kFloor, T, K, out);
+  out.finish();
 }
 
 }  // namespace breathcam::sim

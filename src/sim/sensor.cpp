@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <vector>
 
 #include "sim/rng.h"
 
@@ -32,6 +33,24 @@ class GrazingTable {
   static constexpr int kN = 4096;
   std::array<float, kN + 1> t_{};
 };
+// 1/|(x, y, 1)| of every pixel ray, cached for the last intrinsics seen by this thread.
+const float* ray_inv_norms(const Intrinsics& in) {
+  thread_local Intrinsics key;
+  thread_local std::vector<float> table;
+  if (key.width != in.width || key.height != in.height || key.fx != in.fx || key.fy != in.fy ||
+      key.cx != in.cx || key.cy != in.cy || table.empty()) {
+    key = in;
+    table.resize(static_cast<size_t>(in.width) * in.height);
+    for (int v = 0; v < in.height; ++v)
+      for (int u = 0; u < in.width; ++u) {
+        const double x = (u - in.cx) / in.fx, y = (v - in.cy) / in.fy;
+        table[static_cast<size_t>(v) * in.width + u] =
+            static_cast<float>(1 / std::sqrt(x * x + y * y + 1));
+      }
+  }
+  return table.data();
+}
+
 }  // namespace
 
 double kinect_axial_sigma_mm(double z, double th) {
@@ -56,69 +75,82 @@ DepthImage apply_sensor(const DepthRender& clean, const Intrinsics& in, const Se
   const float rnorm_y = static_cast<float>(1 / std::max(in.cy, H - 1 - in.cy));
   const auto& z = clean.z;
 
+  const float* inv_norm = ray_inv_norms(in);
+  const uint32_t drop_threshold =
+      static_cast<uint32_t>(std::clamp(m.dropout_prob, 0.0, 1.0) * 65536.0);
+  const float range_lo = static_cast<float>(m.min_range_m),
+              range_hi = static_cast<float>(m.max_range_m);
+  const float zmin = range_lo - 0.05f, zmax = range_hi + 0.05f;
+  const float noise_scale = m.axial_noise ? static_cast<float>(m.axial_noise_scale) : 0.0f;
+  const float lateral = static_cast<float>(m.lateral_sigma_px);
+  const float fly = static_cast<float>(m.flying_pixel_prob);
+  const float offset = static_cast<float>(shift.offset_mm);
+  const float radial = static_cast<float>(shift.radial_mm) * 0.5f;
+  const Eigen::Vector3f* normals = clean.normals.data();
+  const int32_t* faces = clean.face.data();
+  // Ray x per column, ray y per row; squared radial coordinate for the common shift.
+  std::vector<float> ray_x(W), ru2(W);
+  for (int u = 0; u < W; ++u) {
+    ray_x[u] = (u - static_cast<float>(in.cx)) * inv_fx;
+    const float r = (u - static_cast<float>(in.cx)) * rnorm_x;
+    ru2[u] = r * r;
+  }
+
   for (int v = 0; v < H; ++v) {
+    const float ry = (v - static_cast<float>(in.cy)) * inv_fy;
+    const float rv = (v - static_cast<float>(in.cy)) * rnorm_y;
+    const float rv2 = rv * rv;
     for (int u = 0; u < W; ++u) {
       const size_t p = static_cast<size_t>(v) * W + u;
-      if (z[p] == 0.0f) continue;
+      const float zp = z[p];
+      if (zp == 0.0f || zp < zmin || zp > zmax) continue;
+      // One random word a pixel: bits 0–15 noise, 16–31 dropout.
+      const uint64_t bits = rng.next();
+      if (static_cast<uint32_t>((bits >> 16) & 0xFFFF) < drop_threshold) continue;
       size_t src = p;
-      float depth = z[p];
+      float depth = zp;
       if (edges) {
         // A depth edge: a neighbour with no return or a step in depth.
         float far_z = 0, step = 0;
-        const int nu[4] = {u - 1, u + 1, u, u};
-        const int nv[4] = {v, v, v - 1, v + 1};
         bool edge = false;
-        for (int k = 0; k < 4; ++k) {
-          if (nu[k] < 0 || nu[k] >= W || nv[k] < 0 || nv[k] >= H) continue;
-          const float q = z[static_cast<size_t>(nv[k]) * W + nu[k]];
-          if (q == 0.0f) {
-            edge = true;
-          } else if (std::abs(q - depth) > thr) {
-            edge = true;
-            if (std::abs(q - depth) > step) {
-              step = std::abs(q - depth);
-              far_z = q;
-            }
+        const size_t nb[4] = {u > 0 ? p - 1 : p, u + 1 < W ? p + 1 : p, v > 0 ? p - W : p,
+                              v + 1 < H ? p + W : p};
+        for (size_t q : nb) {
+          const float zq = z[q];
+          const float d = std::abs(zq - depth);
+          edge |= zq == 0.0f || d > thr;
+          if (zq != 0.0f && d > thr && d > step) {
+            step = d;
+            far_z = zq;
           }
         }
         if (edge) {
-          if (m.lateral_sigma_px > 0) {
-            const int du = static_cast<int>(std::lround(m.lateral_sigma_px * rng.normal()));
-            const int dv = static_cast<int>(std::lround(m.lateral_sigma_px * rng.normal()));
+          if (lateral > 0) {
+            const int du = static_cast<int>(std::lround(lateral * rng.normal()));
+            const int dv = static_cast<int>(std::lround(lateral * rng.normal()));
             const int su = std::clamp(u + std::clamp(du, -2, 2), 0, W - 1);
             const int sv = std::clamp(v + std::clamp(dv, -2, 2), 0, H - 1);
             src = static_cast<size_t>(sv) * W + su;
             depth = z[src];
             if (depth == 0.0f) continue;
           }
-          if (far_z > 0 && rng.uniform() < m.flying_pixel_prob) {
+          if (far_z > 0 && rng.uniform() < fly) {
             const float a = static_cast<float>(0.2 + 0.6 * rng.uniform());
             depth = depth + a * (far_z - depth);
           }
         }
       }
-      if (depth < m.min_range_m || depth > m.max_range_m) continue;
+      if (depth < range_lo || depth > range_hi) continue;
       // Incidence angle between the pixel ray and the surface seen.
-      const float rx = (u - static_cast<float>(in.cx)) * inv_fx;
-      const float ry = (v - static_cast<float>(in.cy)) * inv_fy;
-      const Eigen::Vector3f& n = clean.normals[clean.face[src]];
-      const float c =
-          std::abs(n.x() * rx + n.y() * ry + n.z()) / std::sqrt(rx * rx + ry * ry + 1.0f);
+      const Eigen::Vector3f& n = normals[faces[src]];
+      const float c = std::abs(n.x() * ray_x[u] + n.y() * ry + n.z()) * inv_norm[p];
       if (c < cos_max) continue;
-      if (m.dropout_prob > 0 && rng.uniform() < m.dropout_prob) continue;
-      double mm = depth * 1000.0 + shift.offset_mm;
-      if (shift.radial_mm != 0) {
-        const float ru = (u - static_cast<float>(in.cx)) * rnorm_x,
-                    rv = (v - static_cast<float>(in.cy)) * rnorm_y;
-        mm += shift.radial_mm * 0.5 * (ru * ru + rv * rv);
-      }
-      if (m.axial_noise) {
-        const double sigma = m.axial_noise_scale * (1.5 - 0.5 * depth + 0.3 * depth * depth +
-                                                    0.1 * depth * std::sqrt(depth) * grazing(c));
-        mm += sigma * rng.normal();
-      }
-      mm = std::round(mm);  // the format holds whole millimetres
-      out.mm[p] = static_cast<uint16_t>(std::clamp(mm, 0.0, 65535.0));
+      const float sigma = noise_scale * (1.5f - 0.5f * depth + 0.3f * depth * depth +
+                                         0.1f * depth * std::sqrt(depth) * grazing(c));
+      const float mm = depth * 1000.0f + offset + radial * (ru2[u] + rv2) +
+                       sigma * FastRng::normal_from_bits(static_cast<uint16_t>(bits));
+      // Round to the whole millimetres the format holds (mm > 0 here).
+      out.mm[p] = static_cast<uint16_t>(std::min(mm + 0.5f, 65535.0f));
     }
   }
   return out;

@@ -5,6 +5,7 @@
 #include "sim/camera.h"
 #include "sim/mesh.h"
 #include "sim/rasterize.h"
+#include "sim/rng.h"
 #include "test_util.h"
 
 namespace breathcam::sim {
@@ -46,6 +47,7 @@ PlaneStats measure_plane(double distance, double incidence_deg, const SensorMode
   DepthRender clean;
   clean.reset(cam.intrinsics.width, cam.intrinsics.height);
   rasterize(plane.vertices, plane.faces, 0, cam.world_to_camera, cam.intrinsics, clean);
+  clean.finish();
   const DepthImage d = apply_sensor(clean, cam.intrinsics, model, {}, seed);
   PlaneStats s;
   double sum = 0, sum2 = 0, model2 = 0;
@@ -109,6 +111,7 @@ TEST(Sensor, CommonShiftMovesWholeImage) {
   DepthRender clean;
   clean.reset(cam.intrinsics.width, cam.intrinsics.height);
   rasterize(plane.vertices, plane.faces, 0, cam.world_to_camera, cam.intrinsics, clean);
+  clean.finish();
   const DepthImage a = apply_sensor(clean, cam.intrinsics, SensorModel::ideal(), {}, 1);
   const DepthImage b = apply_sensor(clean, cam.intrinsics, SensorModel::ideal(), {3.0, 0.0}, 1);
   const size_t centre = 212 * 512 + 256;
@@ -125,6 +128,7 @@ TEST(Sensor, FlyingPixelsAppearBetweenForegroundAndBackground) {
   DepthRender clean;
   clean.reset(cam.intrinsics.width, cam.intrinsics.height);
   rasterize(scene.vertices, scene.faces, 0, cam.world_to_camera, cam.intrinsics, clean);
+  clean.finish();
   SensorModel m = SensorModel::ideal();
   m.flying_pixel_prob = 1.0;
   const DepthImage d = apply_sensor(clean, cam.intrinsics, m, {}, 5);
@@ -143,11 +147,31 @@ TEST(Sensor, SameSeedSameImage) {
   DepthRender clean;
   clean.reset(cam.intrinsics.width, cam.intrinsics.height);
   rasterize(plane.vertices, plane.faces, 0, cam.world_to_camera, cam.intrinsics, clean);
+  clean.finish();
   const SensorModel m;
   EXPECT_EQ(apply_sensor(clean, cam.intrinsics, m, {}, 9).mm,
             apply_sensor(clean, cam.intrinsics, m, {}, 9).mm);
   EXPECT_NE(apply_sensor(clean, cam.intrinsics, m, {}, 9).mm,
             apply_sensor(clean, cam.intrinsics, m, {}, 10).mm);
+}
+
+}  // namespace
+}  // namespace breathcam::sim
+
+namespace breathcam::sim {
+namespace {
+
+TEST(FastRng, NormalHasUnitVarianceAndZeroMean) {
+  FastRng rng(11);
+  double s = 0, s2 = 0;
+  const int n = 2000000;
+  for (int i = 0; i < n; ++i) {
+    const double x = rng.normal();
+    s += x;
+    s2 += x * x;
+  }
+  EXPECT_NEAR(s / n, 0.0, 0.003);
+  EXPECT_NEAR(s2 / n, 1.0, 0.005);
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 #include "sim/sensor.h"
 
 #include <cmath>
+#include <cstdio>
 
 #include "sim/camera.h"
 #include "sim/mesh.h"
@@ -33,6 +34,16 @@ double plane_depth(const SimCamera& c, int u, int v) {
   return -cw.translation().z() / d.z();  // camera-frame z of the hit, since the ray has z = 1
 }
 
+// Exact depth of a large plane z = 0 seen by cam.
+DepthRender render_plane(const SimCamera& cam) {
+  const TriMesh plane = make_floor(-5, -5, 5, 5, 0.0, 2);
+  DepthRender clean;
+  clean.reset(cam.intrinsics.width, cam.intrinsics.height);
+  rasterize(plane.vertices, plane.faces, 0, cam.world_to_camera, cam.intrinsics, clean);
+  clean.finish();
+  return clean;
+}
+
 struct PlaneStats {
   double mean_err_mm = 0, rms_err_mm = 0, model_rms_mm = 0;
   int valid = 0;
@@ -43,11 +54,7 @@ struct PlaneStats {
 PlaneStats measure_plane(double distance, double incidence_deg, const SensorModel& model,
                          uint64_t seed, int half = 50) {
   const SimCamera cam = plane_camera(distance, incidence_deg);
-  const TriMesh plane = make_floor(-5, -5, 5, 5, 0.0, 2);
-  DepthRender clean;
-  clean.reset(cam.intrinsics.width, cam.intrinsics.height);
-  rasterize(plane.vertices, plane.faces, 0, cam.world_to_camera, cam.intrinsics, clean);
-  clean.finish();
+  const DepthRender clean = render_plane(cam);
   const DepthImage d = apply_sensor(clean, cam.intrinsics, model, {}, seed);
   PlaneStats s;
   double sum = 0, sum2 = 0, model2 = 0;
@@ -81,6 +88,8 @@ TEST(Sensor, ExactPlaneDepthAtKnownDistanceAndTilt) {
   for (double dist : {1.0, 2.0})
     for (double tilt : {0.0, 30.0, 60.0}) {
       const PlaneStats s = measure_plane(dist, tilt, SensorModel::ideal(), 1);
+      std::printf("exact plane %.0f m, %2.0f°: mean error %+.3f mm, rms %.3f mm over %d px\n", dist,
+                  tilt, s.mean_err_mm, s.rms_err_mm, s.valid);
       EXPECT_GT(s.valid, 9000);
       EXPECT_LT(std::abs(s.mean_err_mm), 0.2) << dist << " m, " << tilt << "°";
       EXPECT_LT(s.rms_err_mm, 0.35) << dist << " m, " << tilt << "°";  // rounding alone: 0.29
@@ -93,6 +102,10 @@ TEST(Sensor, NoisyPlaneMeanErrorAndSigmaMatchModel) {
   for (double dist : {1.0, 2.0})
     for (double tilt : {0.0, 45.0}) {
       const PlaneStats s = measure_plane(dist, tilt, m, 42);
+      std::printf(
+          "noisy plane %.0f m, %2.0f°: mean error %+.3f mm, rms %.3f mm, model %.3f mm (ratio "
+          "%.3f)\n",
+          dist, tilt, s.mean_err_mm, s.rms_err_mm, s.model_rms_mm, s.rms_err_mm / s.model_rms_mm);
       EXPECT_LT(std::abs(s.mean_err_mm), 0.2) << dist << " m, " << tilt << "°";
       EXPECT_NEAR(s.rms_err_mm / s.model_rms_mm, 1.0, 0.10) << dist << " m, " << tilt << "°";
     }
@@ -107,11 +120,7 @@ TEST(Sensor, RangeAndGrazingLimits) {
 
 TEST(Sensor, CommonShiftMovesWholeImage) {
   const SimCamera cam = plane_camera(1.0, 0);
-  const TriMesh plane = make_floor(-5, -5, 5, 5, 0.0, 2);
-  DepthRender clean;
-  clean.reset(cam.intrinsics.width, cam.intrinsics.height);
-  rasterize(plane.vertices, plane.faces, 0, cam.world_to_camera, cam.intrinsics, clean);
-  clean.finish();
+  const DepthRender clean = render_plane(cam);
   const DepthImage a = apply_sensor(clean, cam.intrinsics, SensorModel::ideal(), {}, 1);
   const DepthImage b = apply_sensor(clean, cam.intrinsics, SensorModel::ideal(), {3.0, 0.0}, 1);
   const size_t centre = 212 * 512 + 256;
@@ -143,11 +152,7 @@ TEST(Sensor, FlyingPixelsAppearBetweenForegroundAndBackground) {
 
 TEST(Sensor, SameSeedSameImage) {
   const SimCamera cam = plane_camera(1.0, 20);
-  const TriMesh plane = make_floor(-5, -5, 5, 5, 0.0, 2);
-  DepthRender clean;
-  clean.reset(cam.intrinsics.width, cam.intrinsics.height);
-  rasterize(plane.vertices, plane.faces, 0, cam.world_to_camera, cam.intrinsics, clean);
-  clean.finish();
+  const DepthRender clean = render_plane(cam);
   const SensorModel m;
   EXPECT_EQ(apply_sensor(clean, cam.intrinsics, m, {}, 9).mm,
             apply_sensor(clean, cam.intrinsics, m, {}, 9).mm);

@@ -1,0 +1,13 @@
+#!/usr/bin/env bash
+# The main job on a fresh Debian 12 machine: installs what is missing, builds,
+# simulates the paper's Table 1 protocol (board, calibration session and the
+# 14 ventilator experiments) and summarises what was written.
+# Usage: scripts/demo.sh [OUT_DIR] [extra `breathcam simulate` flags]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+out=${1:-out/paper-table1}
+shift || true
+bash scripts/install-deps.sh
+bash scripts/build.sh --no-bench
+./build/src/app/breathcam simulate --preset paper-table1 --out "$out" --force "$@"
+./build/src/app/breathcam inspect "$out"

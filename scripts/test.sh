@@ -1,0 +1,15 @@
+#!/usr/bin/env bash
+# The whole test suite on a fresh Debian 12 machine: installs what is missing,
+# builds, runs every unit test with ctest.
+# Usage: scripts/test.sh [--sanitize]   (--sanitize: the same tests built with ASan + UBSan)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/install-deps.sh
+if [ "${1:-}" = "--sanitize" ]; then
+  bash scripts/build.sh --sanitize
+  export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+  ctest --test-dir build-asan --output-on-failure -j "$(nproc)"
+else
+  bash scripts/build.sh
+  ctest --test-dir build --output-on-failure -j "$(nproc)"
+fi

@@ -1,3 +1,8 @@
 add_executable(sim_bench sim_bench.cpp)
 target_include_directories(sim_bench PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(sim_bench PRIVATE breathcam::sim breathcam::io benchmark::benchmark benchmark::benchmark_main)
+
+# Not a Google Benchmark: an accuracy report of calibration on simulated rigs.
+add_executable(calib_accuracy calib_accuracy.cpp)
+target_include_directories(calib_accuracy PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(calib_accuracy PRIVATE breathcam::calib breathcam::sim)

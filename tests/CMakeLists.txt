@@ -20,3 +20,6 @@ breathcam_test(sim_tests
   SOURCES sim/breathing_test.cpp sim/phantom_test.cpp sim/sensor_test.cpp sim/board_render_test.cpp
           sim/simulation_test.cpp
   LIBS breathcam::sim breathcam::calib)
+
+# The command line, end to end (exit codes and messages).
+add_test(NAME cli.end_to_end COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_test.sh $<TARGET_FILE:breathcam>)

@@ -1,6 +1,8 @@
 add_library(breathcam_calib
   board_geometry.cpp
-  charuco_detect.cpp)
+  charuco_detect.cpp
+  rigid_fit.cpp
+  calibrate.cpp)
 add_library(breathcam::calib ALIAS breathcam_calib)
 target_include_directories(breathcam_calib PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(breathcam_calib

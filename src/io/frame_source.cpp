@@ -83,7 +83,36 @@ class SessionFrameSource final : public FrameSource {
   size_t pos_ = 0;
 };
 
+class MemoryFrameSource final : public FrameSource {
+ public:
+  MemoryFrameSource(std::vector<CameraInfo> cameras, std::vector<Frame> frames)
+      : cameras_(std::move(cameras)), frames_(std::move(frames)) {
+    for (const Frame& f : frames_)
+      if (f.camera < 0 || f.camera >= static_cast<int>(cameras_.size()))
+        throw Error("memory frame source: frame of unknown camera " + std::to_string(f.camera));
+    std::stable_sort(frames_.begin(), frames_.end(), [](const Frame& a, const Frame& b) {
+      return a.t_s != b.t_s ? a.t_s < b.t_s : a.camera < b.camera;
+    });
+  }
+  const std::vector<CameraInfo>& cameras() const override { return cameras_; }
+  int64_t size_hint() const override { return static_cast<int64_t>(frames_.size()); }
+  std::optional<Frame> next() override {
+    if (pos_ >= frames_.size()) return std::nullopt;
+    return frames_[pos_++];
+  }
+
+ private:
+  std::vector<CameraInfo> cameras_;
+  std::vector<Frame> frames_;
+  size_t pos_ = 0;
+};
+
 }  // namespace
+
+std::unique_ptr<FrameSource> make_memory_source(std::vector<CameraInfo> cameras,
+                                                std::vector<Frame> frames) {
+  return std::make_unique<MemoryFrameSource>(std::move(cameras), std::move(frames));
+}
 
 std::unique_ptr<FrameSource> open_session_source(const Session& session,
                                                  SessionSourceOptions options) {

@@ -32,6 +32,10 @@ class FrameSource {
 /// Returns (camera, frame) pairs; ties go to the lower camera index.
 std::vector<std::pair<int, int64_t>> merge_by_time(const std::vector<std::vector<double>>& times);
 
+/// Frames held in memory, replayed in capture-time order (sorted on construction).
+std::unique_ptr<FrameSource> make_memory_source(std::vector<CameraInfo> cameras,
+                                                std::vector<Frame> frames);
+
 struct SessionSourceOptions {
   bool load_ir = true;      ///< attach IR images when the camera has them
   bool load_color = false;  ///< attach colour images when the camera has them

@@ -1,0 +1,419 @@
+#include "calib/calibrate.h"
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <sstream>
+
+#include <opencv2/calib3d.hpp>
+
+#include "calib/board_geometry.h"
+#include "calib/charuco.h"
+#include "calib/charuco_detect.h"
+#include "calib/rigid_fit.h"
+#include "io/error.h"
+#include "io/pinhole.h"
+
+namespace breathcam {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// World → board frame (spec §1): (x, y, z)_board = (x, −y, −z)_world.
+Eigen::Isometry3d world_to_board() {
+  Eigen::Isometry3d F = Eigen::Isometry3d::Identity();
+  F.linear() = Eigen::Vector3d(1, -1, -1).asDiagonal();
+  return F;
+}
+
+// What one camera's frames add up to.
+struct Accumulator {
+  int frames = 0, frames_with_image = 0, frames_used = 0, markers_max = 0, rejected = 0;
+  std::map<int, std::pair<Eigen::Vector2d, int>> corners;  // id → (sum, count)
+  DepthAverager depth;
+};
+
+GreyImage grey_of(const Frame& f) {
+  if (f.ir) return *f.ir;
+  const ColorImage& c = *f.color;
+  GreyImage g;
+  g.width = c.width;
+  g.height = c.height;
+  g.bits = 8;
+  g.values.resize(static_cast<size_t>(c.width) * c.height);
+  for (size_t i = 0; i < g.values.size(); ++i)
+    g.values[i] = static_cast<uint16_t>(0.299 * c.rgb[3 * i] + 0.587 * c.rgb[3 * i + 1] +
+                                        0.114 * c.rgb[3 * i + 2] + 0.5);
+  return g;
+}
+
+struct Plane {
+  Eigen::Vector3d n =
+      Eigen::Vector3d::UnitZ();  // unit normal, pointing to the camera's side… or away
+  double d = 0;                  // n·X = d
+  double rms_m = 0;
+  int points = 0;
+};
+
+// Least-squares plane through points, twice re-fitted without > 3σ outliers.
+Plane fit_plane(const std::vector<Eigen::Vector3d>& pts) {
+  std::vector<char> use(pts.size(), 1);
+  Plane p;
+  for (int iter = 0; iter < 3; ++iter) {
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    int n = 0;
+    for (size_t i = 0; i < pts.size(); ++i)
+      if (use[i]) {
+        c += pts[i];
+        ++n;
+      }
+    if (n < 3) break;
+    c /= n;
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    for (size_t i = 0; i < pts.size(); ++i)
+      if (use[i]) cov += (pts[i] - c) * (pts[i] - c).transpose();
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+    p.n = es.eigenvectors().col(0);
+    p.d = p.n.dot(c);
+    double s2 = 0;
+    for (size_t i = 0; i < pts.size(); ++i)
+      if (use[i]) s2 += std::pow(p.n.dot(pts[i]) - p.d, 2);
+    p.rms_m = std::sqrt(s2 / n);
+    p.points = n;
+    for (size_t i = 0; i < pts.size(); ++i) use[i] = std::abs(p.n.dot(pts[i]) - p.d) < 3 * p.rms_m;
+  }
+  return p;
+}
+
+bool inside(const std::vector<Eigen::Vector2d>& poly, double u, double v) {
+  bool in = false;
+  for (size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {
+    if ((poly[i].y() > v) != (poly[j].y() > v) &&
+        u < (poly[j].x() - poly[i].x()) * (v - poly[i].y()) / (poly[j].y() - poly[i].y()) +
+                poly[i].x())
+      in = !in;
+  }
+  return in;
+}
+
+// Depth at a sub-pixel position, metres, from the valid neighbours (0 if too few).
+double bilinear_depth(const MeanDepth& d, double u, double v) {
+  const int u0 = static_cast<int>(std::floor(u)), v0 = static_cast<int>(std::floor(v));
+  if (u0 < 0 || v0 < 0 || u0 + 1 >= d.width || v0 + 1 >= d.height) return 0;
+  double sum = 0, wsum = 0;
+  for (int dv = 0; dv <= 1; ++dv)
+    for (int du = 0; du <= 1; ++du) {
+      const float z = d.at(u0 + du, v0 + dv);
+      if (z == 0) continue;
+      const double w = (du ? u - u0 : 1 - (u - u0)) * (dv ? v - v0 : 1 - (v - v0));
+      sum += w * z;
+      wsum += w;
+    }
+  return wsum > 0.5 ? sum / wsum : 0;
+}
+
+CameraCalibration calibrate_camera(const CameraInfo& info, const Accumulator& acc,
+                                   const MeanDepth& depth, const Board& board,
+                                   const CalibrationOptions& o) {
+  const std::string& cam = info.name;
+  const Intrinsics& K = info.intrinsics;
+  if (acc.frames_with_image == 0)
+    throw Error(cam + ": no IR or colour images in " + std::to_string(acc.frames) +
+                " frames; calibration finds the board in them (ir.txt or color.txt)");
+  if (acc.frames_used == 0)
+    throw Error(cam + ": board not found in any of " + std::to_string(acc.frames_with_image) +
+                " frames (at most " + std::to_string(acc.markers_max) + " " + board.dictionary +
+                " markers decoded in one frame); is the board in view, and does the board file "
+                "match the print?");
+  if (static_cast<int>(acc.corners.size()) < o.min_corners)
+    throw Error(cam + ": only " + std::to_string(acc.corners.size()) + " board corners found in " +
+                std::to_string(acc.frames_used) + " frames, fewer than the " +
+                std::to_string(o.min_corners) +
+                " a reliable pose needs; make more of the board visible to this camera");
+
+  // Corner positions averaged over frames (the board does not move).
+  std::vector<int> ids;
+  std::vector<Eigen::Vector2d> px;
+  for (const auto& [id, sc] : acc.corners) {
+    ids.push_back(id);
+    px.push_back(sc.first / sc.second);
+  }
+  const auto corners_world_all = board_corners_world(board);
+  std::vector<Eigen::Vector3d> corners_world;
+  for (int id : ids) corners_world.push_back(corners_world_all[id]);
+
+  // Image-only pose: PnP (IPPE, refined by Levenberg–Marquardt).
+  const auto cvboard = make_charuco_board(board);
+  std::vector<cv::Point3f> obj;
+  std::vector<cv::Point2f> img;
+  for (size_t k = 0; k < ids.size(); ++k) {
+    obj.push_back(cvboard->chessboardCorners[ids[k]]);
+    img.emplace_back(static_cast<float>(px[k].x()), static_cast<float>(px[k].y()));
+  }
+  const cv::Mat Kcv = (cv::Mat_<double>(3, 3) << K.fx, 0, K.cx, 0, K.fy, K.cy, 0, 0, 1);
+  cv::Mat dist = cv::Mat::zeros(1, 5, CV_64F);
+  if (K.distortion)
+    for (int i = 0; i < 5; ++i) dist.at<double>(i) = (*K.distortion)[i];
+  cv::Mat rvec, tvec;
+  if (!cv::solvePnP(obj, img, Kcv, dist, rvec, tvec, false, cv::SOLVEPNP_IPPE))
+    throw Error(cam + ": cannot estimate the board pose from " + std::to_string(ids.size()) +
+                " corners");
+  cv::solvePnPRefineLM(obj, img, Kcv, dist, rvec, tvec);
+  cv::Mat Rcv;
+  cv::Rodrigues(rvec, Rcv);
+  Eigen::Isometry3d board_to_cam = Eigen::Isometry3d::Identity();
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) board_to_cam.linear()(r, c) = Rcv.at<double>(r, c);
+    board_to_cam.translation()[r] = tvec.at<double>(r);
+  }
+  const Eigen::Isometry3d pnp_pose = board_to_cam * world_to_board();
+
+  // Board plane from depth: pixels inside the printed squares (inset), averaged over frames.
+  const double W = board.squares_x * board.square_length_m,
+               Hb = board.squares_y * board.square_length_m;
+  const double in = o.plane_inset_m;
+  std::vector<Eigen::Vector2d> poly;
+  for (const Eigen::Vector3d& c :
+       {Eigen::Vector3d(in, -in, 0), Eigen::Vector3d(W - in, -in, 0),
+        Eigen::Vector3d(W - in, -(Hb - in), 0), Eigen::Vector3d(in, -(Hb - in), 0)})
+    poly.push_back(project(K, pnp_pose * c));
+  std::vector<Eigen::Vector3d> plane_pts;
+  double umin = 1e9, umax = -1e9, vmin = 1e9, vmax = -1e9;
+  for (const auto& p : poly) {
+    umin = std::min(umin, p.x());
+    umax = std::max(umax, p.x());
+    vmin = std::min(vmin, p.y());
+    vmax = std::max(vmax, p.y());
+  }
+  for (int v = std::max(0, static_cast<int>(vmin));
+       v <= std::min(K.height - 1, static_cast<int>(vmax) + 1); ++v)
+    for (int u = std::max(0, static_cast<int>(umin));
+         u <= std::min(K.width - 1, static_cast<int>(umax) + 1); ++u) {
+      const float z = depth.width == K.width ? depth.at(u, v) : 0.0f;
+      if (z == 0 || !inside(poly, u, v)) continue;
+      plane_pts.push_back(unproject(K, u, v) * static_cast<double>(z));
+    }
+  const bool need_depth = o.method != CalibrationMethod::Pnp;
+  if (need_depth && plane_pts.size() < 100)
+    throw Error(
+        cam + ": no depth on the board (" + std::to_string(plane_pts.size()) +
+        " valid depth pixels inside it); calibration needs depth frames that see the board");
+  Plane plane;
+  if (plane_pts.size() >= 100) plane = fit_plane(plane_pts);
+
+  // 3D corners measured by this camera.
+  double scale_check = 0;  // similarity scale before the distance is fixed (combined)
+  double depth_offset_mm = 0;
+  std::vector<Eigen::Vector3d> measured;
+  std::vector<Eigen::Vector3d> model;
+  if (o.method == CalibrationMethod::Depth) {
+    for (size_t k = 0; k < ids.size(); ++k) {
+      const double z = bilinear_depth(depth, px[k].x(), px[k].y());
+      if (z <= 0) continue;
+      measured.push_back(unproject(K, px[k].x(), px[k].y()) * z);
+      model.push_back(corners_world[k]);
+    }
+  } else {
+    // Rays through the image corners meet the board plane: from depth
+    // (combined) or from the PnP pose (pnp).
+    Eigen::Vector3d n = plane.n;
+    double d = plane.d;
+    if (o.method == CalibrationMethod::Pnp) {
+      n = pnp_pose.linear() * Eigen::Vector3d::UnitZ();
+      d = n.dot(pnp_pose.translation());
+    }
+    for (size_t k = 0; k < ids.size(); ++k) {
+      const Eigen::Vector3d r = unproject(K, px[k].x(), px[k].y());
+      measured.push_back(r * (d / n.dot(r)));
+      model.push_back(corners_world[k]);
+    }
+    if (o.method == CalibrationMethod::Combined) {
+      // Time-of-flight depth carries offsets common to the whole image
+      // (temperature, modulation): they move the plane, not its tilt. The
+      // board's known size fixes the distance instead: corners on a plane
+      // too far by δ spread by (d + δ)/d, which the similarity scale measures.
+      scale_check = fit_rigid(model, measured).scale;
+      for (auto& x : measured) x /= scale_check;
+      depth_offset_mm = (d - d / scale_check) * 1000;
+    }
+  }
+  if (measured.size() < static_cast<size_t>(o.min_corners))
+    throw Error(cam + ": only " + std::to_string(measured.size()) +
+                " board corners have depth under them");
+  const RigidFit fit = fit_rigid(model, measured);
+  // The board must measure its own size: by depth (combined, depth) or by PnP's plane against
+  // depth.
+  if (scale_check == 0) scale_check = fit.scale;
+  if (o.method == CalibrationMethod::Pnp && plane.points > 0) {
+    const Eigen::Vector3d n = pnp_pose.linear() * Eigen::Vector3d::UnitZ();
+    scale_check = std::abs(plane.d) / std::abs(n.dot(pnp_pose.translation()));
+  }
+  if (std::abs(scale_check - 1) > o.max_scale_error) {
+    std::ostringstream msg;
+    msg.precision(4);
+    msg << cam << ": depth and image disagree on the board's size by "
+        << (scale_check > 1 ? "+" : "") << (scale_check - 1) * 100
+        << " % (board file: square_length_m " << board.square_length_m
+        << "; the print measures about " << board.square_length_m * scale_check
+        << "); does the board file match the printed board?";
+    throw Error(msg.str());
+  }
+
+  CameraCalibration out;
+  out.name = cam;
+  out.parameters.intrinsics = K;
+  out.parameters.world_to_camera = o.method == CalibrationMethod::Pnp ? pnp_pose : fit.transform;
+  // Spec §4: RMS distance between the measured corners and the board's known corners, after the
+  // fit.
+  double sum = 0;
+  for (size_t k = 0; k < model.size(); ++k)
+    sum += (out.parameters.world_to_camera * model[k] - measured[k]).squaredNorm();
+  out.residual_mm = std::sqrt(sum / model.size()) * 1000;
+  out.plane_rms_mm = plane.rms_m * 1000;
+  out.depth_offset_mm = depth_offset_mm;
+  out.frames_total = acc.frames;
+  out.frames_used = acc.frames_used;
+  out.markers_max = acc.markers_max;
+  out.corners = static_cast<int>(ids.size());
+  out.corners_rejected = acc.rejected;
+  const Eigen::Isometry3d cam_to_world = out.parameters.world_to_camera.inverse();
+  const Eigen::Vector3d centre = cam_to_world.translation();
+  const Eigen::Vector3d axis = cam_to_world.linear().col(2);
+  out.height_m = centre.z();
+  out.distance_m = (centre - board_center_world(board)).norm();
+  out.view_angle_deg = std::asin(std::clamp(-axis.z(), -1.0, 1.0)) * 180 / kPi;
+  return out;
+}
+
+}  // namespace
+
+CalibrationMethod parse_calibration_method(const std::string& name) {
+  if (name == "combined") return CalibrationMethod::Combined;
+  if (name == "depth") return CalibrationMethod::Depth;
+  if (name == "pnp") return CalibrationMethod::Pnp;
+  throw Error("calibration method \"" + name + "\": choose combined, depth or pnp");
+}
+
+const char* to_string(CalibrationMethod m) {
+  return m == CalibrationMethod::Combined ? "combined"
+         : m == CalibrationMethod::Depth  ? "depth"
+                                          : "pnp";
+}
+
+CalibrationResult calibrate(FrameSource& source, const Board& board, const CalibrationOptions& o,
+                            const std::function<void(int64_t, int64_t)>& progress) {
+  make_charuco_board(board);  // fails early on a board OpenCV cannot make
+  const auto& cams = source.cameras();
+  std::vector<Accumulator> acc(cams.size());
+  int64_t read = 0;
+  const int64_t total = source.size_hint();
+  while (auto f = source.next()) {
+    ++read;
+    Accumulator& a = acc.at(f->camera);
+    if (o.max_frames > 0 && a.frames >= o.max_frames) continue;
+    ++a.frames;
+    a.depth.add(f->depth);
+    if (f->ir || f->color) {
+      ++a.frames_with_image;
+      const CharucoDetection d = detect_charuco(grey_of(*f), board);
+      a.markers_max = std::max(a.markers_max, d.markers);
+      a.rejected += d.rejected;
+      if (d.corners.size() >= 4) {
+        ++a.frames_used;
+        for (size_t k = 0; k < d.ids.size(); ++k) {
+          // Eigen vectors are not zeroed by value-initialisation: insert explicitly.
+          auto [it, fresh] = a.corners.try_emplace(d.ids[k], Eigen::Vector2d::Zero(), 0);
+          it->second.first += d.corners[k];
+          ++it->second.second;
+        }
+      }
+    }
+    if (progress && (read % 10 == 0 || read == total)) progress(read, total);
+  }
+  CalibrationResult result;
+  result.rig.board = board;
+  for (size_t c = 0; c < cams.size(); ++c) result.mean_depth.push_back(acc[c].depth.mean());
+  for (size_t c = 0; c < cams.size(); ++c) {
+    CameraCalibration cc = calibrate_camera(cams[c], acc[c], result.mean_depth[c], board, o);
+    result.rig.cameras[cc.name] = cc.parameters;
+    result.rig.residual_mm[cc.name] = cc.residual_mm;
+    result.cameras.push_back(std::move(cc));
+  }
+  return result;
+}
+
+void DepthAverager::add(const DepthImage& d) {
+  if (sum_.empty()) {
+    width_ = d.width;
+    height_ = d.height;
+    sum_.assign(d.mm.size(), 0.0);
+    count_.assign(d.mm.size(), 0);
+  }
+  if (d.width != width_ || d.height != height_)
+    throw Error("depth averager: frames of different sizes");
+  for (size_t p = 0; p < d.mm.size(); ++p)
+    if (d.mm[p]) {
+      sum_[p] += d.mm[p];
+      ++count_[p];
+    }
+}
+
+MeanDepth DepthAverager::mean() const {
+  MeanDepth m;
+  m.width = width_;
+  m.height = height_;
+  m.m.assign(sum_.size(), 0.0f);
+  for (size_t p = 0; p < sum_.size(); ++p)
+    if (count_[p]) m.m[p] = static_cast<float>(sum_[p] / count_[p] / 1000.0);
+  return m;
+}
+
+namespace {
+bool near_edge(const MeanDepth& d, int u, int v) {
+  const float z = d.at(u, v);
+  for (int dv = -1; dv <= 1; ++dv)
+    for (int du = -1; du <= 1; ++du) {
+      const int x = u + du, y = v + dv;
+      if (x < 0 || y < 0 || x >= d.width || y >= d.height) return true;
+      const float q = d.at(x, y);
+      if (q == 0 || std::abs(q - z) > 0.01f) return true;
+    }
+  return false;
+}
+}  // namespace
+
+OverlapStats camera_overlap(const MeanDepth& da, const CameraParameters& a, const MeanDepth& db,
+                            const CameraParameters& b) {
+  const Eigen::Isometry3d b_to_a = a.world_to_camera * b.world_to_camera.inverse();
+  OverlapStats s;
+  double sum = 0, sum2 = 0;
+  for (int v = 1; v + 1 < db.height; ++v)
+    for (int u = 1; u + 1 < db.width; ++u) {
+      const float zb = db.at(u, v);
+      if (zb == 0 || near_edge(db, u, v)) continue;
+      const Eigen::Vector3d pa = b_to_a * (unproject(b.intrinsics, u, v) * zb);
+      if (pa.z() <= 0) continue;
+      const Eigen::Vector2d q = project(a.intrinsics, pa);
+      const int u0 = static_cast<int>(std::floor(q.x())), v0 = static_cast<int>(std::floor(q.y()));
+      if (u0 < 1 || v0 < 1 || u0 + 2 >= da.width || v0 + 2 >= da.height) continue;
+      if (near_edge(da, u0, v0) || near_edge(da, u0 + 1, v0 + 1)) continue;
+      const double fu = q.x() - u0, fv = q.y() - v0;
+      const double za = (1 - fu) * (1 - fv) * da.at(u0, v0) + fu * (1 - fv) * da.at(u0 + 1, v0) +
+                        (1 - fu) * fv * da.at(u0, v0 + 1) + fu * fv * da.at(u0 + 1, v0 + 1);
+      const double e = (pa.z() - za) * 1000.0;
+      if (std::abs(e) > 20) continue;
+      sum += e;
+      sum2 += e * e;
+      ++s.pixels;
+    }
+  if (s.pixels > 0) {
+    s.mean_mm = sum / s.pixels;
+    s.rms_mm = std::sqrt(sum2 / s.pixels);
+  }
+  return s;
+}
+
+}  // namespace breathcam

@@ -1,0 +1,96 @@
+#pragma once
+/// Camera poses in the board's world frame (spec §1) from a calibration
+/// session: the board lying on the mattress, seen in IR (or colour) and depth.
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "io/frame_source.h"
+#include "io/types.h"
+
+namespace breathcam {
+
+enum class CalibrationMethod {
+  Combined,  ///< corner rays (image) meet the board plane (tilt from depth, distance from the
+             ///< board's size), then Procrustes: the default
+  Depth,     ///< the paper's: corners lifted by the depth under them, then Procrustes
+  Pnp,       ///< image only: perspective-n-point on the corners
+};
+
+/// "combined", "depth" or "pnp"; throws Error otherwise.
+CalibrationMethod parse_calibration_method(const std::string& name);
+const char* to_string(CalibrationMethod m);
+
+struct CalibrationOptions {
+  CalibrationMethod method = CalibrationMethod::Combined;
+  int min_corners = 8;            ///< distinct ChArUco corners a camera must see
+  double max_scale_error = 0.03;  ///< depth and image disagree on the board's size by > 3 %: the
+                                  ///< board file does not match the print
+  double plane_inset_m =
+      0.01;            ///< depth pixels this far inside the printed squares fit the board plane
+  int max_frames = 0;  ///< use at most this many frames per camera (0 = all)
+};
+
+/// What calibration found for one camera.
+struct CameraCalibration {
+  std::string name;
+  CameraParameters parameters;
+  int frames_total = 0;      ///< frames of this camera in the session
+  int frames_used = 0;       ///< frames in which the board was found
+  int markers_max = 0;       ///< most ArUco markers decoded in one frame
+  int corners = 0;           ///< distinct ChArUco corners used
+  int corners_rejected = 0;  ///< corner detections dropped as misplaced
+  double residual_mm = 0;    ///< RMS corner distance after the fit (spec §4)
+  double plane_rms_mm = 0;   ///< depth scatter about the fitted board plane (0 for pnp)
+  double depth_offset_mm =
+      0;                  ///< combined: how much farther depth puts the board than its size does
+  double height_m = 0;    ///< camera centre above the mattress
+  double distance_m = 0;  ///< camera centre to the board centre
+  double view_angle_deg = 0;  ///< optical axis below the mattress plane (90 = straight down)
+};
+
+/// Depth averaged over frames, metres (0 = never measured): less noise for checks.
+struct MeanDepth {
+  int width = 0, height = 0;
+  std::vector<float> m;
+  float at(int u, int v) const { return m[static_cast<size_t>(v) * width + u]; }
+};
+
+struct CalibrationResult {
+  Rig rig;
+  std::vector<CameraCalibration> cameras;
+  std::vector<MeanDepth> mean_depth;  ///< per camera, in the source's camera order
+};
+
+/// Calibrates every camera of `source`. Throws Error naming the camera (and
+/// the frames tried) when a camera cannot be calibrated; no partial rig.
+/// progress(frames_read, frames_total) is called as frames are read.
+CalibrationResult calibrate(FrameSource& source, const Board& board,
+                            const CalibrationOptions& options = {},
+                            const std::function<void(int64_t, int64_t)>& progress = {});
+
+/// Agreement of two calibrated cameras on the surface both see: b's points,
+/// moved into a's frame, against a's depth interpolated where they fall,
+/// along a's optical axis. Pixels near depth edges, and differences over
+/// 20 mm (a sees another surface there), are left out.
+struct OverlapStats {
+  int64_t pixels = 0;
+  double rms_mm = 0;
+  double mean_mm = 0;  ///< signed: b farther than a is positive
+};
+OverlapStats camera_overlap(const MeanDepth& depth_a, const CameraParameters& a,
+                            const MeanDepth& depth_b, const CameraParameters& b);
+
+/// Accumulates depth frames into a MeanDepth.
+class DepthAverager {
+ public:
+  void add(const DepthImage& d);
+  MeanDepth mean() const;
+
+ private:
+  int width_ = 0, height_ = 0;
+  std::vector<double> sum_;
+  std::vector<int> count_;
+};
+
+}  // namespace breathcam

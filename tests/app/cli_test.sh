@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# End-to-end checks of the breathcam command line: a small simulation writes
+# and inspects cleanly; broken input gives a clear message and a non-zero exit.
+set -uo pipefail
+bin=$1
+dir=$(mktemp -d)
+trap 'rm -rf "$dir"' EXIT
+fail=0
+check() {  # check NAME EXPECTED_RC PATTERN -- command…   (EXPECTED_RC "nonzero": any failure)
+  local name=$1 want=$2 pattern=$3
+  shift 4
+  local out rc
+  out=$("$@" 2>&1)
+  rc=$?
+  local rc_ok=0
+  if [ "$want" = nonzero ]; then [ "$rc" -ne 0 ] && rc_ok=1; else [ "$rc" -eq "$want" ] && rc_ok=1; fi
+  if [ "$rc_ok" -ne 1 ] || ! grep -q -- "$pattern" <<<"$out"; then
+    echo "FAIL $name: exit $rc (want $want), output:"
+    echo "$out" | tail -5
+    fail=1
+  else
+    echo "ok   $name"
+  fi
+}
+check simulate 0 "wrote" -- "$bin" simulate --preset paper-table1 --experiments 14 --duration 0.2 --out "$dir/sim"
+check inspect 0 "exp14" -- "$bin" inspect "$dir/sim" --all-frames
+check out-exists 1 "pass --force" -- "$bin" simulate --preset paper-table1 --experiments 14 --duration 0.2 --out "$dir/sim"
+check unknown-preset 1 "unknown preset" -- "$bin" simulate --preset nope --out "$dir/x"
+check bad-flag nonzero "not in range" -- "$bin" simulate --preset paper-table1 --out "$dir/y" --cameras 0
+head -c 100 "$dir/sim/exp14/cam1/depth/000002.png" > "$dir/trunc.png" && mv "$dir/trunc.png" "$dir/sim/exp14/cam1/depth/000002.png"
+check truncated-png 1 "cam1/depth/000002.png: truncated PNG" -- "$bin" inspect "$dir/sim/exp14" --all-frames
+rm -r "$dir/sim/exp14/cam0"
+check missing-camera 1 "camera \"cam0\" is listed" -- "$bin" inspect "$dir/sim/exp14"
+check not-a-session 1 "no session.json" -- "$bin" inspect "$dir"/nowhere
+exit $fail

@@ -65,10 +65,11 @@ int main(int argc, char** argv) {
                                        CalibrationMethod::Pnp};
   std::printf(
       "| rig | method | rotation error, worst (°) | centre error, worst (mm) | residual_mm, mean | "
-      "static overlap RMS, worst (mm) |\n");
-  std::printf("|---|---|---|---|---|---|\n");
+      "overlap RMS, drift off, worst (mm) | same through the true rig (mm) | overlap RMS, drift "
+      "on, worst (mm) |\n");
+  std::printf("|---|---|---|---|---|---|---|---|\n");
   struct Stats {
-    double rot = 0, centre = 0, residual = 0, overlap = 0;
+    double rot = 0, centre = 0, residual = 0, overlap = 0, overlap_still = 0, floor = 0;
     int n = 0;
     std::string failure;
   };
@@ -92,6 +93,16 @@ int main(int argc, char** argv) {
       const sim::SimulatedSession scene(still);
       std::vector<DepthAverager> avg(scene.cameras().size());
       for (auto src = scene.frame_source(); auto f = src->next();) avg[f->camera].add(f->depth);
+      // The same with the sensors' common-mode depth shifts off: what is left is calibration.
+      sim::SessionSpec steady = still;
+      for (auto& cam : steady.cameras) {
+        cam.sensor.frame_offset_sigma_mm = cam.sensor.drift_sigma_mm = 0;
+        cam.sensor.drift_rate_mm_per_min = cam.sensor.radial_drift_sigma_mm = 0;
+      }
+      const sim::SimulatedSession steady_scene(steady);
+      std::vector<DepthAverager> avg_steady(scene.cameras().size());
+      for (auto src = steady_scene.frame_source(); auto f = src->next();)
+        avg_steady[f->camera].add(f->depth);
       for (int k = 0; k < 3; ++k) {
         Stats& st = stats[k];
         if (!st.failure.empty()) continue;
@@ -119,15 +130,26 @@ int main(int argc, char** argv) {
         const OverlapStats ov = camera_overlap(avg[0].mean(), res.rig.cameras.at(names[0].name),
                                                avg[1].mean(), res.rig.cameras.at(names[1].name));
         st.overlap = std::max(st.overlap, ov.rms_mm);
+        const OverlapStats ovs =
+            camera_overlap(avg_steady[0].mean(), res.rig.cameras.at(names[0].name),
+                           avg_steady[1].mean(), res.rig.cameras.at(names[1].name));
+        st.overlap_still = std::max(st.overlap_still, ovs.rms_mm);
+        // The floor: the same comparison through the true rig (noise, edges, sampling).
+        const OverlapStats ovt = camera_overlap(
+            avg_steady[0].mean(), {names[0].intrinsics, calib.spec().cameras[0].world_to_camera},
+            avg_steady[1].mean(), {names[1].intrinsics, calib.spec().cameras[1].world_to_camera});
+        st.floor = std::max(st.floor, ovt.rms_mm);
       }
     }
     for (int k = 0; k < 3; ++k) {
       const Stats& st = stats[k];
       if (!st.failure.empty())
-        std::printf("| %s | %s | %s | | | |\n", rc.name, to_string(methods[k]), st.failure.c_str());
+        std::printf("| %s | %s | %s | | | | | |\n", rc.name, to_string(methods[k]),
+                    st.failure.c_str());
       else
-        std::printf("| %s | %s | %.3f | %.2f | %.2f | %.2f |\n", rc.name, to_string(methods[k]),
-                    st.rot, st.centre, st.residual / st.n, st.overlap);
+        std::printf("| %s | %s | %.3f | %.2f | %.2f | %.2f | %.2f | %.2f |\n", rc.name,
+                    to_string(methods[k]), st.rot, st.centre, st.residual / st.n, st.overlap_still,
+                    st.floor, st.overlap);
     }
     std::fflush(stdout);
   }

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The main job on a fresh Debian 12 machine: installs what is missing, builds,
 # simulates the paper's Table 1 protocol (board, calibration session and the
-# 14 ventilator experiments) and summarises what was written.
+# 14 ventilator experiments), summarises what was written and calibrates the rig.
 # Usage: scripts/demo.sh [OUT_DIR] [extra `breathcam simulate` flags]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -11,3 +11,4 @@ bash scripts/install-deps.sh
 bash scripts/build.sh --no-bench
 ./build/src/app/breathcam simulate --preset paper-table1 --out "$out" --force "$@"
 ./build/src/app/breathcam inspect "$out"
+./build/src/app/breathcam calibrate "$out/calib" --board "$out/board.json" -o "$out/rig.json"

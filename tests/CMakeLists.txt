@@ -14,8 +14,13 @@ breathcam_test(io_tests
   SOURCES io/frame_index_test.cpp io/png_test.cpp io/json_files_test.cpp io/session_test.cpp
   LIBS breathcam::io opencv_core opencv_imgcodecs)
 breathcam_test(calib_tests
-  SOURCES calib/board_geometry_test.cpp
-  LIBS breathcam::calib)
+  SOURCES calib/board_geometry_test.cpp calib/rigid_fit_test.cpp calib/calibrate_test.cpp
+  LIBS breathcam::calib breathcam::sim)
+# Open3D is not built with sanitizers; its reader is checked in the plain build only.
+if(NOT BREATHCAM_SANITIZE)
+  find_package(Open3D REQUIRED)
+  breathcam_test(open3d_tests SOURCES calib/open3d_reader_test.cpp LIBS breathcam::io Open3D::Open3D)
+endif()
 breathcam_test(sim_tests
   SOURCES sim/breathing_test.cpp sim/phantom_test.cpp sim/sensor_test.cpp sim/board_render_test.cpp
           sim/simulation_test.cpp

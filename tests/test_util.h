@@ -2,6 +2,7 @@
 // Shared helpers for the tests: scratch folders and small file writers.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -43,6 +44,7 @@ void expect_error(Fn&& fn, std::initializer_list<std::string> parts) {
     ADD_FAILURE() << "expected breathcam::Error";
   } catch (const breathcam::Error& e) {
     const std::string msg = e.what();
+    if (std::getenv("BREATHCAM_PRINT_ERRORS")) std::printf("error message: %s\n", msg.c_str());
     for (const auto& p : parts)
       EXPECT_NE(msg.find(p), std::string::npos) << "message: " << msg << "\nmissing: " << p;
   }

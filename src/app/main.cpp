@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   breathcam::app::add_simulate_command(app);
   breathcam::app::add_inspect_command(app);
+  breathcam::app::add_calibrate_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

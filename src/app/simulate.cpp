@@ -22,6 +22,7 @@ struct SimulateArgs {
   std::string board;
   double fps = 30;
   double duration = 60;
+  double calib_duration = 0.5;
   uint64_t seed = 1;
   std::string phantom;  // "", infant, adult
   int cameras = 2;
@@ -48,6 +49,7 @@ void run(const SimulateArgs& a) {
   sim::PresetOptions o;
   o.fps = a.fps;
   o.duration_s = a.duration;
+  o.calib_duration_s = a.calib_duration;
   o.seed = a.seed;
   o.ir = a.ir;
   o.roi = a.roi;
@@ -129,6 +131,8 @@ void add_simulate_command(CLI::App& app) {
                   "Board file to lay on the mattress (default: 7×5 × 60 mm, DICT_4X4_50)");
   cmd->add_option("--fps", args->fps, "Frame rate of every camera, Hz")->capture_default_str();
   cmd->add_option("--duration", args->duration, "Length of each breathing session, s")
+      ->capture_default_str();
+  cmd->add_option("--calib-duration", args->calib_duration, "Length of the calibration session, s")
       ->capture_default_str();
   cmd->add_option("--seed", args->seed, "Random seed (noise, timing, unit-to-unit spread)")
       ->capture_default_str();

@@ -207,6 +207,7 @@ CameraCalibration calibrate_camera(const CameraInfo& info, const Accumulator& ac
   // 3D corners measured by this camera.
   double scale_check = 0;  // similarity scale before the distance is fixed (combined)
   double depth_offset_mm = 0;
+  double size_weight = 0;
   std::vector<Eigen::Vector3d> measured;
   std::vector<Eigen::Vector3d> model;
   if (o.method == CalibrationMethod::Depth) {
@@ -233,11 +234,24 @@ CameraCalibration calibrate_camera(const CameraInfo& info, const Accumulator& ac
     if (o.method == CalibrationMethod::Combined) {
       // Time-of-flight depth carries offsets common to the whole image
       // (temperature, modulation): they move the plane, not its tilt. The
-      // board's known size fixes the distance instead: corners on a plane
-      // too far by δ spread by (d + δ)/d, which the similarity scale measures.
-      scale_check = fit_rigid(model, measured).scale;
-      for (auto& x : measured) x /= scale_check;
-      depth_offset_mm = (d - d / scale_check) * 1000;
+      // board's known size measures the distance too: corners on a plane too
+      // far by δ spread by (d + δ)/d, which the similarity scale s measures.
+      // The two distances are mixed by their uncertainties: the sensor's
+      // offset for depth, the scale fit's own scatter for the board's size.
+      const RigidFit sim = fit_rigid(model, measured);
+      scale_check = sim.scale;
+      Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+      for (const auto& x : measured) centroid += x / static_cast<double>(measured.size());
+      double spread2 = 0;
+      for (const auto& x : measured) spread2 += (x - centroid).squaredNorm() / measured.size();
+      const double sigma_scale = sim.rms_m / std::sqrt(spread2 * measured.size());
+      const double d_size = d / sim.scale;
+      const double var_size = std::pow(std::abs(d_size) * sigma_scale, 2);
+      const double var_depth = std::pow(o.depth_offset_sigma_mm / 1000, 2);
+      const double d_mix = (d * var_size + d_size * var_depth) / (var_size + var_depth);
+      for (auto& x : measured) x *= d_mix / d;
+      depth_offset_mm = (d - d_size) * 1000;
+      size_weight = var_depth / (var_size + var_depth);
     }
   }
   if (measured.size() < static_cast<size_t>(o.min_corners))
@@ -274,6 +288,7 @@ CameraCalibration calibrate_camera(const CameraInfo& info, const Accumulator& ac
   out.residual_mm = std::sqrt(sum / model.size()) * 1000;
   out.plane_rms_mm = plane.rms_m * 1000;
   out.depth_offset_mm = depth_offset_mm;
+  out.size_weight = size_weight;
   out.frames_total = acc.frames;
   out.frames_used = acc.frames_used;
   out.markers_max = acc.markers_max;

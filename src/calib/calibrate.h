@@ -11,10 +11,14 @@
 namespace breathcam {
 
 enum class CalibrationMethod {
-  Combined,  ///< corner rays (image) meet the board plane (tilt from depth, distance from the
-             ///< board's size), then Procrustes: the default
-  Depth,     ///< the paper's: corners lifted by the depth under them, then Procrustes
-  Pnp,       ///< image only: perspective-n-point on the corners
+  /// Corner rays (image) meet the board plane, then Procrustes. The plane's
+  /// tilt comes from depth; its distance from depth and from the board's
+  /// known size, weighed by their uncertainties. The default.
+  Combined,
+  /// The paper's: corners lifted by the depth under them, then Procrustes.
+  Depth,
+  /// Image only: perspective-n-point on the corners.
+  Pnp,
 };
 
 /// "combined", "depth" or "pnp"; throws Error otherwise.
@@ -23,12 +27,19 @@ const char* to_string(CalibrationMethod m);
 
 struct CalibrationOptions {
   CalibrationMethod method = CalibrationMethod::Combined;
-  int min_corners = 8;            ///< distinct ChArUco corners a camera must see
-  double max_scale_error = 0.03;  ///< depth and image disagree on the board's size by > 3 %: the
-                                  ///< board file does not match the print
-  double plane_inset_m =
-      0.01;            ///< depth pixels this far inside the printed squares fit the board plane
-  int max_frames = 0;  ///< use at most this many frames per camera (0 = all)
+  /// Distinct ChArUco corners a camera must see for a reliable pose.
+  int min_corners = 8;
+  /// Depth and image disagreeing on the board's size by more than this
+  /// (3 %) means the board file does not match the printed board.
+  double max_scale_error = 0.03;
+  /// Depth pixels this far inside the printed squares fit the board plane, m.
+  double plane_inset_m = 0.01;
+  /// Use at most this many frames per camera (0 = all).
+  int max_frames = 0;
+  /// Combined: σ of the depth offset common to a whole image (a Kinect v2
+  /// drifts by a few mm with temperature), mm. Weighs depth's board distance
+  /// against the distance the board's size gives.
+  double depth_offset_sigma_mm = 2.0;
 };
 
 /// What calibration found for one camera.
@@ -42,10 +53,12 @@ struct CameraCalibration {
   int corners_rejected = 0;  ///< corner detections dropped as misplaced
   double residual_mm = 0;    ///< RMS corner distance after the fit (spec §4)
   double plane_rms_mm = 0;   ///< depth scatter about the fitted board plane (0 for pnp)
-  double depth_offset_mm =
-      0;                  ///< combined: how much farther depth puts the board than its size does
-  double height_m = 0;    ///< camera centre above the mattress
-  double distance_m = 0;  ///< camera centre to the board centre
+  /// Combined: how much farther depth puts the board than its size does, mm.
+  double depth_offset_mm = 0;
+  /// Combined: weight of the board's size in the board's distance (the rest: depth).
+  double size_weight = 0;
+  double height_m = 0;        ///< camera centre above the mattress
+  double distance_m = 0;      ///< camera centre to the board centre
   double view_angle_deg = 0;  ///< optical axis below the mattress plane (90 = straight down)
 };
 

@@ -24,6 +24,12 @@ check() {  # check NAME EXPECTED_RC PATTERN -- command…   (EXPECTED_RC "nonzer
 }
 check simulate 0 "wrote" -- "$bin" simulate --preset paper-table1 --experiments 14 --duration 0.2 --out "$dir/sim"
 check inspect 0 "exp14" -- "$bin" inspect "$dir/sim" --all-frames
+check calibrate 0 "cam0 ↔ cam1: agree" -- "$bin" calibrate "$dir/sim/calib" --board "$dir/sim/board.json" -o "$dir/rig.json"
+[ -s "$dir/rig.json" ] && echo "ok   rig-written" || { echo "FAIL rig-written"; fail=1; }
+check simulate-ir 0 "wrote" -- "$bin" simulate --preset paper-table1 --experiments 14 --duration 0.2 --ir --out "$dir/simir"
+check calibrate-no-board 1 "board not found" -- "$bin" calibrate "$dir/simir/exp14" --board "$dir/sim/board.json" -o "$dir/rig2.json"
+check calibrate-no-ir 1 "no IR or colour images" -- "$bin" calibrate "$dir/sim/exp14" --board "$dir/sim/board.json" -o "$dir/rig2.json"
+[ ! -e "$dir/rig2.json" ] && echo "ok   no-partial-rig" || { echo "FAIL no-partial-rig"; fail=1; }
 check out-exists 1 "pass --force" -- "$bin" simulate --preset paper-table1 --experiments 14 --duration 0.2 --out "$dir/sim"
 check unknown-preset 1 "unknown preset" -- "$bin" simulate --preset nope --out "$dir/x"
 check bad-flag nonzero "not in range" -- "$bin" simulate --preset paper-table1 --out "$dir/y" --cameras 0

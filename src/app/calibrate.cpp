@@ -1,0 +1,111 @@
+// breathcam calibrate: each camera's pose in the board's world frame, as a rig file.
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+
+#include "app/commands.h"
+#include "calib/calibrate.h"
+#include "io/board_file.h"
+#include "io/camera_file.h"
+#include "io/error.h"
+#include "io/frame_source.h"
+#include "io/session.h"
+
+namespace fs = std::filesystem;
+
+namespace breathcam::app {
+
+namespace {
+
+struct CalibrateArgs {
+  std::string session;
+  std::string board;
+  std::string out;
+  std::string method = "combined";
+  int min_corners = 8;
+  int max_frames = 0;
+  double depth_offset_sigma_mm = 2.0;
+};
+
+void run(const CalibrateArgs& a) {
+  const Board board = read_board(a.board);
+  const Session session = open_session(a.session);
+  SessionSourceOptions so;
+  so.load_ir = true;
+  so.load_color = true;
+  auto source = open_session_source(session, so);
+  CalibrationOptions o;
+  o.method = parse_calibration_method(a.method);
+  o.min_corners = a.min_corners;
+  o.max_frames = a.max_frames;
+  o.depth_offset_sigma_mm = a.depth_offset_sigma_mm;
+  std::fprintf(stderr, "calibrate: %s, %zu cameras, board %d×%d × %.0f mm %s, method %s\n",
+               a.session.c_str(), session.cameras.size(), board.squares_x, board.squares_y,
+               board.square_length_m * 1000, board.dictionary.c_str(), a.method.c_str());
+  const auto t0 = std::chrono::steady_clock::now();
+  const CalibrationResult r = calibrate(*source, board, o, [&](int64_t done, int64_t total) {
+    std::fprintf(stderr, "\rcalibrate: %lld/%lld frames", static_cast<long long>(done),
+                 static_cast<long long>(total));
+    if (done == total) std::fprintf(stderr, "\n");
+  });
+  write_rig(a.out, r.rig);
+  const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  std::printf("%-6s %11s %8s %12s %9s %10s %10s %11s %10s\n", "camera", "frames", "corners",
+              "residual_mm", "plane_mm", "offset_mm", "height_m", "distance_m", "angle_deg");
+  for (const CameraCalibration& c : r.cameras) {
+    char frames[32];
+    std::snprintf(frames, sizeof frames, "%d/%d", c.frames_used, c.frames_total);
+    std::printf("%-6s %11s %8d %12.2f %9.2f %10.2f %10.3f %11.3f %10.1f\n", c.name.c_str(), frames,
+                c.corners, c.residual_mm, c.plane_rms_mm, c.depth_offset_mm, c.height_m,
+                c.distance_m, c.view_angle_deg);
+  }
+  // How well the calibrated cameras agree on the mattress and board.
+  for (size_t i = 0; i < r.cameras.size(); ++i)
+    for (size_t j = i + 1; j < r.cameras.size(); ++j) {
+      const OverlapStats ov = camera_overlap(r.mean_depth[i], r.cameras[i].parameters,
+                                             r.mean_depth[j], r.cameras[j].parameters);
+      if (ov.pixels == 0)
+        std::printf("%s ↔ %s: no surface seen by both\n", r.cameras[i].name.c_str(),
+                    r.cameras[j].name.c_str());
+      else
+        std::printf("%s ↔ %s: agree to %.2f mm RMS (mean %+.2f mm) over %lld pixels of the bed\n",
+                    r.cameras[i].name.c_str(), r.cameras[j].name.c_str(), ov.rms_mm, ov.mean_mm,
+                    static_cast<long long>(ov.pixels));
+    }
+  std::printf("wrote %s (%.1f s)\n", a.out.c_str(), el);
+}
+
+}  // namespace
+
+void add_calibrate_command(CLI::App& app) {
+  auto args = std::make_shared<CalibrateArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "calibrate",
+      "Find every camera's pose from a session of the ChArUco board on the bed; write a rig file");
+  cmd->add_option("session", args->session,
+                  "Calibration session: the board on the mattress, IR (or colour) and depth")
+      ->required();
+  cmd->add_option("--board", args->board, "Board file (board.json)")->required();
+  cmd->add_option("-o,--out", args->out,
+                  "Rig file to write (rig.json); written only if every camera calibrates")
+      ->required();
+  cmd->add_option(
+         "--method", args->method,
+         "combined: image corners on the depth-fitted board plane (default); depth: the paper's "
+         "depth-lifted corners; pnp: image only")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"combined", "depth", "pnp"}));
+  cmd->add_option("--min-corners", args->min_corners, "Board corners a camera must see")
+      ->capture_default_str()
+      ->check(CLI::Range(4, 1000));
+  cmd->add_option("--max-frames", args->max_frames,
+                  "Use at most this many frames per camera (0: all)")
+      ->capture_default_str();
+  cmd->add_option("--depth-offset-sigma", args->depth_offset_sigma_mm,
+                  "Expected depth offset of the sensor, mm (weighs depth against the board's size)")
+      ->capture_default_str();
+  cmd->callback([args] { run(*args); });
+}
+
+}  // namespace breathcam::app

@@ -26,9 +26,10 @@ class FastRng {
   explicit FastRng(uint64_t seed) : state_(seed) {}
   uint64_t next() { return splitmix64(state_); }
   double uniform() { return (next() >> 11) * 0x1.0p-53; }
-  /// Standard normal from 16 random bits.
-  static float normal_from_bits(uint16_t bits) {
-    const float* t = table();
+  /// The inverse-CDF table (4097 floats); fetch once outside hot loops.
+  static const float* normal_table() { return table(); }
+  /// Standard normal from 16 random bits, with t = normal_table().
+  static float normal_from_bits(const float* t, uint16_t bits) {
     const int i = bits >> 4;
     const float f = ((bits & 15) + 0.5f) * (1.0f / 16);
     return t[i] + f * (t[i + 1] - t[i]);
@@ -41,7 +42,7 @@ class FastRng {
     const uint16_t b = static_cast<uint16_t>(bits_);
     bits_ >>= 16;
     --left_;
-    return normal_from_bits(b);
+    return normal_from_bits(table(), b);
   }
 
  private:

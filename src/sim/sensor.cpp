@@ -96,6 +96,29 @@ DepthImage apply_sensor(const DepthRender& clean, const Intrinsics& in, const Se
     ru2[u] = r * r;
   }
 
+  // Depth edges first, in a branch-free pass: a neighbour with no return or a step in depth.
+  thread_local std::vector<uint8_t> edge;
+  edge.assign(z.size(), 0);
+  if (edges) {
+    for (int v = 0; v < H; ++v) {
+      const float* row = &z[static_cast<size_t>(v) * W];
+      const float* up = v > 0 ? row - W : row;
+      const float* down = v + 1 < H ? row + W : row;
+      uint8_t* e = &edge[static_cast<size_t>(v) * W];
+      for (int u = 1; u + 1 < W; ++u) {
+        const float c = row[u];
+        // Bitwise, not logical, operators: no branches, so the loop vectorises.
+        const int step = (std::abs(row[u - 1] - c) > thr) | (std::abs(row[u + 1] - c) > thr) |
+                         (std::abs(up[u] - c) > thr) | (std::abs(down[u] - c) > thr);
+        const int hole =
+            (row[u - 1] == 0.0f) | (row[u + 1] == 0.0f) | (up[u] == 0.0f) | (down[u] == 0.0f);
+        e[u] = static_cast<uint8_t>(step | hole);
+      }
+      e[0] = e[W - 1] = 1;
+    }
+  }
+  const float* normal_table = FastRng::normal_table();
+
   for (int v = 0; v < H; ++v) {
     const float ry = (v - static_cast<float>(in.cy)) * inv_fy;
     const float rv = (v - static_cast<float>(in.cy)) * rnorm_y;
@@ -109,35 +132,30 @@ DepthImage apply_sensor(const DepthRender& clean, const Intrinsics& in, const Se
       if (static_cast<uint32_t>((bits >> 16) & 0xFFFF) < drop_threshold) continue;
       size_t src = p;
       float depth = zp;
-      if (edges) {
-        // A depth edge: a neighbour with no return or a step in depth.
+      if (edge[p]) {
+        // The far side of the largest step, for a flying pixel.
         float far_z = 0, step = 0;
-        bool edge = false;
         const size_t nb[4] = {u > 0 ? p - 1 : p, u + 1 < W ? p + 1 : p, v > 0 ? p - W : p,
                               v + 1 < H ? p + W : p};
         for (size_t q : nb) {
-          const float zq = z[q];
-          const float d = std::abs(zq - depth);
-          edge |= zq == 0.0f || d > thr;
-          if (zq != 0.0f && d > thr && d > step) {
+          const float d = std::abs(z[q] - depth);
+          if (z[q] != 0.0f && d > thr && d > step) {
             step = d;
-            far_z = zq;
+            far_z = z[q];
           }
         }
-        if (edge) {
-          if (lateral > 0) {
-            const int du = static_cast<int>(std::lround(lateral * rng.normal()));
-            const int dv = static_cast<int>(std::lround(lateral * rng.normal()));
-            const int su = std::clamp(u + std::clamp(du, -2, 2), 0, W - 1);
-            const int sv = std::clamp(v + std::clamp(dv, -2, 2), 0, H - 1);
-            src = static_cast<size_t>(sv) * W + su;
-            depth = z[src];
-            if (depth == 0.0f) continue;
-          }
-          if (far_z > 0 && rng.uniform() < fly) {
-            const float a = static_cast<float>(0.2 + 0.6 * rng.uniform());
-            depth = depth + a * (far_z - depth);
-          }
+        if (lateral > 0) {
+          const int du = static_cast<int>(std::lround(lateral * rng.normal()));
+          const int dv = static_cast<int>(std::lround(lateral * rng.normal()));
+          const int su = std::clamp(u + std::clamp(du, -2, 2), 0, W - 1);
+          const int sv = std::clamp(v + std::clamp(dv, -2, 2), 0, H - 1);
+          src = static_cast<size_t>(sv) * W + su;
+          depth = z[src];
+          if (depth == 0.0f) continue;
+        }
+        if (far_z > 0 && rng.uniform() < fly) {
+          const float a = static_cast<float>(0.2 + 0.6 * rng.uniform());
+          depth = depth + a * (far_z - depth);
         }
       }
       if (depth < range_lo || depth > range_hi) continue;
@@ -148,7 +166,7 @@ DepthImage apply_sensor(const DepthRender& clean, const Intrinsics& in, const Se
       const float sigma = noise_scale * (1.5f - 0.5f * depth + 0.3f * depth * depth +
                                          0.1f * depth * std::sqrt(depth) * grazing(c));
       const float mm = depth * 1000.0f + offset + radial * (ru2[u] + rv2) +
-                       sigma * FastRng::normal_from_bits(static_cast<uint16_t>(bits));
+                       sigma * FastRng::normal_from_bits(normal_table, static_cast<uint16_t>(bits));
       // Round to the whole millimetres the format holds (mm > 0 here).
       out.mm[p] = static_cast<uint16_t>(std::min(mm + 0.5f, 65535.0f));
     }

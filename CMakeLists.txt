@@ -33,6 +33,7 @@ find_package(Threads REQUIRED)
 # One library per pipeline stage; each exposes a namespaced alias breathcam::<stage>.
 add_subdirectory(src/io)
 add_subdirectory(src/calib)
+add_subdirectory(src/volume)
 add_subdirectory(src/sim)
 add_subdirectory(src/app)
 

@@ -6,3 +6,7 @@ target_link_libraries(sim_bench PRIVATE breathcam::sim breathcam::io benchmark::
 add_executable(calib_accuracy calib_accuracy.cpp)
 target_include_directories(calib_accuracy PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(calib_accuracy PRIVATE breathcam::calib breathcam::sim)
+
+add_executable(volume_bench volume_bench.cpp)
+target_include_directories(volume_bench PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(volume_bench PRIVATE breathcam::volume breathcam::sim benchmark::benchmark benchmark::benchmark_main)

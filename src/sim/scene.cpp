@@ -16,12 +16,14 @@ Scene::Scene(const SceneSpec& s) : spec_(s) {
   append(bed_, make_box({x0 + 0.05, y0 + 0.05, s.floor_z_m + 0.3},
                         {x1 - 0.05, y1 - 0.05, -s.mattress_thickness_m}));
   floor_ = make_floor(c.x() - 3, c.y() - 3, c.x() + 3, c.y() + 3, s.floor_z_m, 4);
+  for (const Roi& b : s.boxes) append(boxes_, make_box(b.min, b.max));
   if (s.patient) {
     torso_ = std::make_unique<TorsoPhantom>(s.phantom);
     const Eigen::Vector3d& r = s.phantom.head_radii;
     // Resting on the mattress, sunk in by a fifth of its height.
-    head_ = make_ellipsoid({c.x() + s.phantom.half_length_m + 0.8 * r.x(), c.y(), 0.8 * r.z()}, r,
-                           16, 32);
+    if (s.head)
+      head_ = make_ellipsoid({c.x() + s.phantom.half_length_m + 0.8 * r.x(), c.y(), 0.8 * r.z()}, r,
+                             16, 32);
   }
 }
 
@@ -34,6 +36,7 @@ void Scene::render(const std::vector<Eigen::Vector3d>& torso_vertices, const Sim
     rasterize(torso_vertices, torso_->faces(), kTorso, T, K, out);
     rasterize(head_.vertices, head_.faces, kHead, T, K, out);
   }
+  if (!boxes_.faces.empty()) rasterize(boxes_.vertices, boxes_.faces, kTorso, T, K, out);
   rasterize(mattress_top_.vertices, mattress_top_.faces, kMattressTop, T, K, out);
   rasterize(bed_.vertices, bed_.faces, kBed, T, K, out);
   rasterize(floor_.vertices, floor_.faces, kFloor, T, K, out);

@@ -23,7 +23,10 @@ enum Material : uint8_t {
 };
 
 struct SceneSpec {
-  bool patient = true;  ///< torso and head on the bed
+  bool patient = true;  ///< torso (and head) on the bed
+  bool head = true;     ///< with the patient: a head beyond the torso
+  /// Static boxes standing on the mattress (min.z = 0), for checks of known volume.
+  std::vector<Roi> boxes;
   PhantomShape phantom = PhantomShape::infant();
   std::optional<Board> board;     ///< printed board on the mattress, world origin at its corner
   double board_margin_m = 0.015;  ///< white paper around the printed squares
@@ -47,7 +50,7 @@ class Scene {
  private:
   SceneSpec spec_;
   std::unique_ptr<TorsoPhantom> torso_;
-  TriMesh mattress_top_, bed_, floor_, head_;
+  TriMesh mattress_top_, bed_, floor_, head_, boxes_;
 };
 
 }  // namespace breathcam::sim

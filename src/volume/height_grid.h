@@ -1,0 +1,47 @@
+#pragma once
+/// A height field over the mattress plane z = 0: one height a cell.
+#include <cstdint>
+#include <vector>
+
+#include "io/types.h"
+
+namespace breathcam {
+
+/// Cells of `cell_m` × `cell_m` covering [x0, x0 + nx·cell) × [y0, y0 + ny·cell).
+struct HeightGrid {
+  double x0 = 0, y0 = 0, cell_m = 0.003;
+  int nx = 0, ny = 0;
+  std::vector<float> h;  ///< metres above the mattress; NaN = no data
+  std::vector<float> w;  ///< weight of h (inverse variance, 1/m²); 0 = no data
+
+  static HeightGrid covering(const Roi& roi, double cell_m);
+  void clear();  ///< every cell back to "no data"
+  size_t index(int i, int j) const { return static_cast<size_t>(j) * nx + i; }
+};
+
+/// Per-camera correction of depth shifts common to large parts of the image,
+/// in mm: corrected = depth − (offset_mm + radial_mm·r²), r = 1 at the image corners.
+struct DepthCorrection {
+  double offset_mm = 0;
+  double radial_mm = 0;
+};
+
+/// Triangulates the depth image (neighbouring pixels, no triangle across a
+/// depth step larger than `max_step_m`) in the world frame and draws it onto
+/// `grid` seen from above, keeping the topmost surface in each cell. Only
+/// pixels whose point falls inside `roi` are used. Each cell's weight is the
+/// inverse variance of the sensor's height there (Kinect v2 axial model and
+/// incidence angle).
+void depth_to_height_grid(const DepthImage& depth, const CameraParameters& camera, const Roi& roi,
+                          const DepthCorrection& correction, double max_step_m, HeightGrid& grid);
+
+namespace detail {
+struct CameraRays;
+struct PixelBox;
+/// The same with the camera's rays precomputed and only the pixels of `box` read.
+void depth_to_height_grid(const DepthImage& depth, const CameraRays& rays, const PixelBox& box,
+                          const Roi& roi, const DepthCorrection& correction, double max_step_m,
+                          HeightGrid& grid);
+}  // namespace detail
+
+}  // namespace breathcam

@@ -1,0 +1,199 @@
+#include "volume/heightfield_volume.h"
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include "io/error.h"
+
+namespace breathcam {
+
+namespace {
+constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+
+// Fills cells without data from their neighbours, a ring at a time.
+void fill_holes(HeightGrid& g, int passes) {
+  std::vector<float> next;
+  for (int pass = 0; pass < passes; ++pass) {
+    next = g.h;
+    bool changed = false;
+    for (int j = 0; j < g.ny; ++j)
+      for (int i = 0; i < g.nx; ++i) {
+        const size_t k = g.index(i, j);
+        if (!std::isnan(g.h[k])) continue;
+        float sum = 0;
+        int n = 0;
+        const int di[4] = {-1, 1, 0, 0}, dj[4] = {0, 0, -1, 1};
+        for (int q = 0; q < 4; ++q) {
+          const int a = i + di[q], b = j + dj[q];
+          if (a < 0 || b < 0 || a >= g.nx || b >= g.ny) continue;
+          const float h = g.h[g.index(a, b)];
+          if (!std::isnan(h)) {
+            sum += h;
+            ++n;
+          }
+        }
+        if (n) {
+          next[k] = sum / n;
+          changed = true;
+        }
+      }
+    g.h.swap(next);
+    if (!changed) break;
+  }
+}
+}  // namespace
+
+double grid_volume_ml(const HeightGrid& g) {
+  double sum = 0;
+  for (float h : g.h)
+    if (!std::isnan(h)) sum += h;
+  return sum * g.cell_m * g.cell_m * 1e6;
+}
+
+HeightfieldVolume::HeightfieldVolume(std::vector<CameraInfo> cameras, const Rig& rig,
+                                     const Roi& roi, HeightfieldOptions options)
+    : cameras_(std::move(cameras)), roi_(roi), o_(options), streams_(cameras_.size()) {
+  if (cameras_.empty()) throw Error("heightfield: no cameras");
+  if (!(roi.min.array() < roi.max.array()).all()) throw Error("heightfield: the ROI is empty");
+  for (const CameraInfo& c : cameras_) {
+    auto it = rig.cameras.find(c.name);
+    if (it == rig.cameras.end())
+      throw Error("rig has no camera \"" + c.name +
+                  "\" of the session; calibrate with this session's cameras");
+    const Intrinsics& a = it->second.intrinsics;
+    if (a.width != c.intrinsics.width || a.height != c.intrinsics.height)
+      throw Error(c.name + ": the rig's intrinsics are " + std::to_string(a.width) + "×" +
+                  std::to_string(a.height) + " but the session's frames are " +
+                  std::to_string(c.intrinsics.width) + "×" + std::to_string(c.intrinsics.height));
+    params_.push_back(it->second);
+    rays_.push_back(detail::camera_rays(it->second));
+    grid_box_.push_back(detail::project_box(it->second, roi, 0.01));
+    mattress_px_.push_back(detail::mattress_pixels(rays_.back(), roi, o_.mattress));
+  }
+  fused_ = HeightGrid::covering(roi, o_.cell_m);
+}
+
+std::vector<std::string> HeightfieldVolume::cameras_used() const {
+  std::vector<std::string> out;
+  for (size_t c = 0; c < streams_.size(); ++c)
+    if (streams_[c].frames_used > 0) out.push_back(cameras_[c].name);
+  return out;
+}
+
+std::vector<VolumeSample> HeightfieldVolume::push(const Frame& f) {
+  if (f.camera < 0 || f.camera >= static_cast<int>(streams_.size()))
+    throw Error("heightfield: frame of unknown camera " + std::to_string(f.camera));
+  Stream& s = streams_[f.camera];
+  if (f.t_s <= s.last_t) return {};  // duplicated or out-of-order frame: ignored
+  now_ = std::max(now_, f.t_s);
+  if (s.stopped) {
+    s.stopped = false;
+    warnings_.push_back(cameras_[f.camera].name + " resumed at t = " + std::to_string(f.t_s) +
+                        " s");
+  }
+  Timed timed{f.t_s, HeightGrid::covering(roi_, o_.cell_m)};
+  DepthCorrection corr;
+  if (o_.mattress_reference) {
+    const MattressFit m =
+        detail::fit_mattress_reference(f.depth, mattress_px_[f.camera], o_.mattress);
+    if (m.ok) corr = m.correction;
+  }
+  detail::depth_to_height_grid(f.depth, rays_[f.camera], grid_box_[f.camera], roi_, corr,
+                               o_.max_step_m, timed.grid);
+  s.frames.push_back(std::move(timed));
+  s.last_t = f.t_s;
+  ++s.frames_used;
+
+  // Cameras silent for too long are left out.
+  for (size_t c = 0; c < streams_.size(); ++c) {
+    Stream& o = streams_[c];
+    if (!o.stopped && o.frames_used > 0 && now_ - o.last_t > o_.max_gap_s) {
+      o.stopped = true;
+      warnings_.push_back(cameras_[c].name + " stopped sending frames at t = " +
+                          std::to_string(o.last_t) + " s; carrying on with the others");
+    }
+  }
+  if (reference_ < 0 || streams_[reference_].stopped) reference_ = f.camera;
+  if (f.camera == reference_) pending_.push_back(f.t_s);
+
+  std::vector<VolumeSample> out;
+  while (!pending_.empty() && ready(pending_.front())) {
+    out.push_back(compute(pending_.front()));
+    pending_.pop_front();
+  }
+  if (!pending_.empty()) drop_old(pending_.front());
+  return out;
+}
+
+std::vector<VolumeSample> HeightfieldVolume::finish() {
+  std::vector<VolumeSample> out;
+  for (double t : pending_) out.push_back(compute(t));
+  pending_.clear();
+  return out;
+}
+
+bool HeightfieldVolume::ready(double t) const {
+  for (const Stream& s : streams_) {
+    if (s.stopped) continue;
+    if (s.frames_used == 0) {
+      if (now_ - t > o_.max_gap_s) continue;  // a camera that never sends is not waited for
+      return false;
+    }
+    if (s.last_t < t) return false;
+  }
+  return true;
+}
+
+void HeightfieldVolume::drop_old(double t) {
+  // Keep, for each camera, the last frame at or before t and everything after.
+  for (Stream& s : streams_)
+    while (s.frames.size() >= 2 && s.frames[1].t <= t) s.frames.pop_front();
+}
+
+VolumeSample HeightfieldVolume::compute(double t) {
+  drop_old(t);
+  fused_.clear();
+  std::vector<double> wsum(fused_.h.size(), 0.0), hsum(fused_.h.size(), 0.0);
+  for (const Stream& s : streams_) {
+    if (s.stopped || s.frames.empty()) continue;
+    // The frames around t (or the nearest one at the ends of the recording).
+    const Timed* a = &s.frames.front();
+    const Timed* b = a;
+    for (size_t k = 0; k + 1 < s.frames.size(); ++k)
+      if (s.frames[k].t <= t && s.frames[k + 1].t >= t) {
+        a = &s.frames[k];
+        b = &s.frames[k + 1];
+        break;
+      }
+    if (t > s.frames.back().t) a = b = &s.frames.back();
+    if (std::abs(b->t - a->t) > 2 * o_.max_gap_s) continue;
+    const double f = b->t > a->t ? std::clamp((t - a->t) / (b->t - a->t), 0.0, 1.0) : 0.0;
+    for (size_t k = 0; k < fused_.h.size(); ++k) {
+      const bool va = a->grid.w[k] > 0, vb = b->grid.w[k] > 0;
+      if (!va && !vb) continue;
+      double h, w;
+      if (va && vb) {
+        h = (1 - f) * a->grid.h[k] + f * b->grid.h[k];
+        w = std::min(a->grid.w[k], b->grid.w[k]);
+      } else {
+        // Seen in one of the two frames only: that one, at half weight.
+        h = va ? a->grid.h[k] : b->grid.h[k];
+        w = 0.5 * (va ? a->grid.w[k] : b->grid.w[k]);
+      }
+      hsum[k] += w * h;
+      wsum[k] += w;
+    }
+  }
+  size_t seen = 0;
+  for (size_t k = 0; k < fused_.h.size(); ++k) {
+    fused_.h[k] = wsum[k] > 0 ? static_cast<float>(hsum[k] / wsum[k]) : kNaN;
+    fused_.w[k] = static_cast<float>(wsum[k]);
+    seen += wsum[k] > 0;
+  }
+  coverage_ = static_cast<double>(seen) / fused_.h.size();
+  fill_holes(fused_, o_.hole_fill_cells);
+  return {t, grid_volume_ml(fused_)};
+}
+
+}  // namespace breathcam

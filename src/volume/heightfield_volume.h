@@ -1,0 +1,85 @@
+#pragma once
+/// Method `heightfield` (the default, real time): a torso lying on a bed is a
+/// height field over the mattress. Every camera's depth is drawn onto a grid
+/// on the mattress plane, the cameras' grids are brought to common instants
+/// and fused by their noise, small holes are filled, and height × area is
+/// summed inside the ROI.
+#include <deque>
+#include <string>
+#include <vector>
+
+#include "io/frame_source.h"
+#include "io/types.h"
+#include "volume/camera_rays.h"
+#include "volume/height_grid.h"
+#include "volume/mattress_reference.h"
+
+namespace breathcam {
+
+struct HeightfieldOptions {
+  double cell_m = 0.003;           ///< grid cell side, m (a Kinect v2 pixel is about 3 mm at 1 m)
+  double max_step_m = 0.02;        ///< no surface across a depth step larger than this
+  int hole_fill_cells = 8;         ///< fill holes up to this many cells from data
+  double max_gap_s = 0.5;          ///< a camera silent this long is left out until it returns
+  bool mattress_reference = true;  ///< cancel each camera's common depth shift with the mattress
+  MattressReferenceOptions mattress;
+};
+
+/// Streaming: frames in (capture order), volume samples out. One sample for
+/// each frame of the reference camera (the first camera that is sending),
+/// computed once every other camera has a frame at or after that instant, by
+/// linear interpolation in time of each camera's grid. A lost frame only
+/// widens that interval; no spike.
+class HeightfieldVolume {
+ public:
+  HeightfieldVolume(std::vector<CameraInfo> cameras, const Rig& rig, const Roi& roi,
+                    HeightfieldOptions options = {});
+
+  /// Feeds one frame; returns the samples that became computable.
+  std::vector<VolumeSample> push(const Frame& frame);
+  /// Flushes what remains at the end of the recording.
+  std::vector<VolumeSample> finish();
+
+  const std::vector<std::string>& warnings() const { return warnings_; }
+  /// Cameras that contributed at least one frame.
+  std::vector<std::string> cameras_used() const;
+  /// The fused height grid of the last sample (for pictures and PLY output).
+  const HeightGrid& last_grid() const { return fused_; }
+  /// Share of the ROI's cells that some camera measured in the last sample (before hole filling).
+  double last_coverage() const { return coverage_; }
+
+ private:
+  struct Timed {
+    double t;
+    HeightGrid grid;
+  };
+  struct Stream {
+    std::deque<Timed> frames;
+    double last_t = -1e300;
+    int64_t frames_used = 0;
+    bool stopped = false;
+  };
+  bool ready(double t) const;
+  VolumeSample compute(double t);
+  void drop_old(double t);
+
+  std::vector<CameraInfo> cameras_;
+  std::vector<CameraParameters> params_;
+  std::vector<detail::CameraRays> rays_;
+  std::vector<detail::PixelBox> grid_box_;
+  std::vector<detail::MattressPixels> mattress_px_;
+  Roi roi_;
+  HeightfieldOptions o_;
+  std::vector<Stream> streams_;
+  std::deque<double> pending_;
+  int reference_ = -1;
+  double now_ = -1e300;
+  HeightGrid fused_;
+  double coverage_ = 0;
+  std::vector<std::string> warnings_;
+};
+
+/// Enclosed volume of a fused grid, mL: Σ height × cell area (holes already filled).
+double grid_volume_ml(const HeightGrid& grid);
+
+}  // namespace breathcam

@@ -28,3 +28,7 @@ breathcam_test(sim_tests
 
 # The command line, end to end (exit codes and messages).
 add_test(NAME cli.end_to_end COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_test.sh $<TARGET_FILE:breathcam>)
+
+breathcam_test(volume_tests
+  SOURCES volume/heightfield_test.cpp
+  LIBS breathcam::volume breathcam::sim)

@@ -30,6 +30,14 @@ check simulate-ir 0 "wrote" -- "$bin" simulate --preset paper-table1 --experimen
 check calibrate-no-board 1 "board not found" -- "$bin" calibrate "$dir/simir/exp14" --board "$dir/sim/board.json" -o "$dir/rig2.json"
 check calibrate-no-ir 1 "no IR or colour images" -- "$bin" calibrate "$dir/sim/exp14" --board "$dir/sim/board.json" -o "$dir/rig2.json"
 [ ! -e "$dir/rig2.json" ] && echo "ok   no-partial-rig" || { echo "FAIL no-partial-rig"; fail=1; }
+check process-no-roi 1 "no ROI; pass --roi" -- "$bin" process "$dir/sim/exp14" --rig "$dir/rig.json" -o "$dir/out"
+check process 0 "volume samples" -- "$bin" process "$dir/sim/exp14" --rig "$dir/rig.json" --roi 0.06,-0.255,-0.02,0.36,-0.045,0.14 -o "$dir/out"
+[ "$(head -1 "$dir/out/volume.csv")" = "t_s,volume_ml" ] && echo "ok   volume-csv" || { echo "FAIL volume-csv"; fail=1; }
+check process-roi-outside 1 "outside every camera" -- "$bin" process "$dir/sim/exp14" --rig "$dir/rig.json" --roi 3,3,0,3.3,3.2,0.1 -o "$dir/out2"
+# A rig of one camera (cam0 only), from a one-camera simulation.
+"$bin" simulate --preset paper-table1 --experiments 14 --duration 0.1 --cameras 1 --out "$dir/one" >/dev/null 2>&1
+"$bin" calibrate "$dir/one/calib" --board "$dir/one/board.json" -o "$dir/rig1.json" >/dev/null 2>&1
+check process-rig-missing-camera 1 "rig has no camera \"cam1\"" -- "$bin" process "$dir/sim/exp14" --rig "$dir/rig1.json" --roi 0.06,-0.255,-0.02,0.36,-0.045,0.14 -o "$dir/out3"
 check out-exists 1 "pass --force" -- "$bin" simulate --preset paper-table1 --experiments 14 --duration 0.2 --out "$dir/sim"
 check unknown-preset 1 "unknown preset" -- "$bin" simulate --preset nope --out "$dir/x"
 check bad-flag nonzero "not in range" -- "$bin" simulate --preset paper-table1 --out "$dir/y" --cameras 0

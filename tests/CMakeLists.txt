@@ -30,5 +30,5 @@ breathcam_test(sim_tests
 add_test(NAME cli.end_to_end COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_test.sh $<TARGET_FILE:breathcam>)
 
 breathcam_test(volume_tests
-  SOURCES volume/heightfield_test.cpp
+  SOURCES volume/heightfield_test.cpp volume/auto_roi_test.cpp
   LIBS breathcam::volume breathcam::sim)

@@ -10,6 +10,7 @@
 #include "io/frame_source.h"
 #include "io/session.h"
 #include "io/volume_csv.h"
+#include "volume/auto_roi.h"
 #include "volume/heightfield_volume.h"
 
 namespace fs = std::filesystem;
@@ -51,9 +52,17 @@ void run(const ProcessArgs& a) {
     roi = *session.roi;
     roi_from = "session.json";
   } else {
-    throw Error(a.session +
-                ": no ROI; pass --roi xmin,ymin,zmin,xmax,ymax,zmax or set \"roi\" in session.json "
-                "(finding the torso automatically is not implemented yet)");
+    std::fprintf(stderr,
+                 "process: no ROI given: looking for the breathing torso in the first %.0f s…\n",
+                 AutoRoiOptions{}.seconds);
+    SessionSourceOptions so;
+    so.load_ir = false;
+    auto src = open_session_source(session, so);
+    const AutoRoi found = find_breathing_roi(*src, rig);
+    roi = found.roi;
+    roi_from = "automatic: " + std::to_string(found.moving_cells) +
+               " cm² moving with the breathing in " +
+               std::to_string(static_cast<int>(found.seconds_used)) + " s";
   }
   for (const auto& [name, cam] : rig.cameras) {
     bool in_session = false;
@@ -111,6 +120,7 @@ void run(const ProcessArgs& a) {
 
   fs::create_directories(a.out);
   write_volume_csv((fs::path(a.out) / "volume.csv").string(), curve);
+  write_roi((fs::path(a.out) / "roi.json").string(), roi);
   std::vector<std::string> warnings = hv.warnings();
   if (low_coverage > 0)
     warnings.push_back(std::to_string(low_coverage) + " samples dropped: cameras saw less than " +
@@ -123,7 +133,8 @@ void run(const ProcessArgs& a) {
       "\nROI seen: %.0f %% of its cells on average; processed in %.1f s (%.2f ms a sample)\n",
       100 * coverage_sum / curve.size(), el, 1000 * el / curve.size());
   for (const auto& w : warnings) std::printf("warning: %s\n", w.c_str());
-  std::printf("wrote %s\n", (fs::path(a.out) / "volume.csv").string().c_str());
+  std::printf("wrote %s and roi.json (reuse with --roi %s)\n",
+              (fs::path(a.out) / "volume.csv").string().c_str(), roi_flag(roi).c_str());
 }
 
 }  // namespace

@@ -26,6 +26,11 @@ std::vector<IndexEntry> read_checked_index(const fs::path& cam_dir, const std::s
 
 }  // namespace
 
+void write_roi(const std::string& path, const Roi& r) {
+  detail::write_json_file(path, detail::json{{"min", {r.min.x(), r.min.y(), r.min.z()}},
+                                             {"max", {r.max.x(), r.max.y(), r.max.z()}}});
+}
+
 Reference read_reference(const std::string& path) {
   const auto j = detail::read_json_file(path);
   Reference r;

@@ -34,6 +34,9 @@ struct Session {
 /// Never reads truth/.
 Session open_session(const std::string& dir);
 
+/// roi.json: {"min": [x, y, z], "max": [x, y, z]}, world metres (the form of session.json's "roi").
+void write_roi(const std::string& path, const Roi& roi);
+
 Reference read_reference(const std::string& path);
 void write_reference(const std::string& path, const Reference& reference);
 

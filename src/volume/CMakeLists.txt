@@ -2,7 +2,8 @@ add_library(breathcam_volume
   camera_rays.cpp
   height_grid.cpp
   mattress_reference.cpp
-  heightfield_volume.cpp)
+  heightfield_volume.cpp
+  auto_roi.cpp)
 add_library(breathcam::volume ALIAS breathcam_volume)
 target_include_directories(breathcam_volume PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(breathcam_volume PUBLIC breathcam::io Eigen3::Eigen)

@@ -30,7 +30,7 @@ check simulate-ir 0 "wrote" -- "$bin" simulate --preset paper-table1 --experimen
 check calibrate-no-board 1 "board not found" -- "$bin" calibrate "$dir/simir/exp14" --board "$dir/sim/board.json" -o "$dir/rig2.json"
 check calibrate-no-ir 1 "no IR or colour images" -- "$bin" calibrate "$dir/sim/exp14" --board "$dir/sim/board.json" -o "$dir/rig2.json"
 [ ! -e "$dir/rig2.json" ] && echo "ok   no-partial-rig" || { echo "FAIL no-partial-rig"; fail=1; }
-check process-no-roi 1 "no ROI; pass --roi" -- "$bin" process "$dir/sim/exp14" --rig "$dir/rig.json" -o "$dir/out"
+check process-auto-roi-too-short 1 "too few frames" -- "$bin" process "$dir/sim/exp14" --rig "$dir/rig.json" -o "$dir/out"
 check process 0 "volume samples" -- "$bin" process "$dir/sim/exp14" --rig "$dir/rig.json" --roi 0.06,-0.255,-0.02,0.36,-0.045,0.14 -o "$dir/out"
 [ "$(head -1 "$dir/out/volume.csv")" = "t_s,volume_ml" ] && echo "ok   volume-csv" || { echo "FAIL volume-csv"; fail=1; }
 check process-roi-outside 1 "outside every camera" -- "$bin" process "$dir/sim/exp14" --rig "$dir/rig.json" --roi 3,3,0,3.3,3.2,0.1 -o "$dir/out2"

@@ -1,0 +1,183 @@
+#include "volume/auto_roi.h"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <sstream>
+
+#include "io/error.h"
+#include "volume/heightfield_volume.h"
+
+namespace breathcam {
+
+namespace {
+
+// Centered moving average of `x` over `w` samples (shrinking at the ends).
+std::vector<double> moving_average(const std::vector<double>& x, int w) {
+  const int n = static_cast<int>(x.size()), h = std::max(0, w / 2);
+  std::vector<double> prefix(n + 1, 0.0), out(n);
+  for (int i = 0; i < n; ++i) prefix[i + 1] = prefix[i] + x[i];
+  for (int i = 0; i < n; ++i) {
+    const int a = std::max(0, i - h), b = std::min(n, i + h + 1);
+    out[i] = (prefix[b] - prefix[a]) / (b - a);
+  }
+  return out;
+}
+
+}  // namespace
+
+AutoRoi find_breathing_roi(FrameSource& source, const Rig& rig, const AutoRoiOptions& o) {
+  Roi search;
+  search.min = {-o.search_half_m, -o.search_half_m, -0.02};
+  search.max = {o.search_half_m, o.search_half_m, 0.6};
+  HeightfieldOptions ho;
+  ho.cell_m = o.fine_cell_m;
+  ho.hole_fill_cells = 2;
+  HeightfieldVolume hv(source.cameras(), rig, search, ho);
+  // The coarse grid: blocks of b × b fine cells, averaged (one fine cell holds one sample).
+  const int b = std::max(1, static_cast<int>(std::lround(o.cell_m / o.fine_cell_m)));
+  const HeightGrid& fine = hv.last_grid();
+  HeightGrid g;
+  g.cell_m = fine.cell_m * b;
+  g.x0 = fine.x0;
+  g.y0 = fine.y0;
+  g.nx = fine.nx / b;
+  g.ny = fine.ny / b;
+  g.clear();
+  const size_t cells = g.h.size();
+  std::vector<std::vector<float>> grids;  // one coarse grid a sample
+  std::vector<double> times;
+  auto keep = [&](const std::vector<VolumeSample>& samples) {
+    for (const VolumeSample& s : samples) {
+      std::vector<float> coarse(cells, std::nanf(""));
+      for (int j = 0; j < g.ny; ++j)
+        for (int i = 0; i < g.nx; ++i) {
+          float sum = 0;
+          int n = 0;
+          for (int dj = 0; dj < b; ++dj)
+            for (int di = 0; di < b; ++di) {
+              const float h = fine.h[fine.index(i * b + di, j * b + dj)];
+              if (!std::isnan(h)) {
+                sum += h;
+                ++n;
+              }
+            }
+          if (n > b * b / 2) coarse[g.index(i, j)] = sum / n;
+        }
+      grids.push_back(std::move(coarse));
+      times.push_back(s.t_s);
+    }
+  };
+  double t0 = -1;
+  while (auto f = source.next()) {
+    if (t0 < 0) t0 = f->t_s;
+    if (f->t_s - t0 > o.seconds) break;
+    keep(hv.push(*f));
+  }
+  keep(hv.finish());
+  const size_t n = grids.size();
+  if (n < 20)
+    throw Error("automatic ROI: too few frames (" + std::to_string(n) +
+                ") to see breathing; pass --roi");
+  const double dt = (times.back() - times.front()) / (n - 1);
+
+  // Each cell's height in the breathing band: minus its slow drift, smoothed.
+  const int w_low = std::max(3, static_cast<int>(o.band_low_s / dt)),
+            w_high = std::max(1, static_cast<int>(o.band_high_s / dt));
+  std::vector<std::vector<double>> band(cells);
+  std::vector<double> mean_h(cells, 0.0), global(n, 0.0);
+  std::vector<char> body(cells, 0);
+  for (size_t c = 0; c < cells; ++c) {
+    std::vector<double> x(n);
+    int valid = 0;
+    for (size_t k = 0; k < n; ++k) {
+      const float h = grids[k][c];
+      x[k] = std::isnan(h) ? 0.0 : h;
+      valid += !std::isnan(h);
+      mean_h[c] += x[k] / n;
+    }
+    if (valid < 0.9 * n || mean_h[c] < o.min_height_m)
+      continue;  // not (always) seen, or not on the body
+    body[c] = 1;
+    const std::vector<double> slow = moving_average(x, w_low);
+    for (size_t k = 0; k < n; ++k) x[k] -= slow[k];
+    band[c] = moving_average(x, w_high);
+    for (size_t k = 0; k < n; ++k) global[k] += band[c][k];
+  }
+  double gg = 0;
+  for (double v : global) gg += v * v;
+  if (!(gg > 0)) throw Error("automatic ROI: nothing above the mattress in view; pass --roi");
+
+  // Regression of each cell on the overall signal: in-phase motion with a significant t.
+  std::vector<char> moving(cells, 0);
+  for (size_t c = 0; c < cells; ++c) {
+    if (!body[c]) continue;
+    double xs = 0, xx = 0;
+    for (size_t k = 0; k < n; ++k) {
+      xs += band[c][k] * global[k];
+      xx += band[c][k] * band[c][k];
+    }
+    const double beta = xs / gg;
+    const double resid = std::max(0.0, xx - beta * xs);
+    // Band-limited samples are correlated: count effective samples, not frames.
+    const double n_eff = std::max(3.0, static_cast<double>(n) / w_high);
+    // var(β) = σ²/ΣS² · n/n_eff with σ² = resid/n: correlation inflates it.
+    const double se = std::sqrt(resid / (gg * n_eff));
+    if (beta > 0 && se > 0 && beta / se > o.min_t) moving[c] = 1;
+  }
+  // Largest 4-connected region of moving cells.
+  std::vector<int> label(cells, -1);
+  int best = -1, best_size = 0;
+  std::vector<size_t> stack;
+  for (size_t c = 0; c < cells; ++c) {
+    if (!moving[c] || label[c] >= 0) continue;
+    int size = 0;
+    stack.assign(1, c);
+    label[c] = static_cast<int>(c);
+    while (!stack.empty()) {
+      const size_t q = stack.back();
+      stack.pop_back();
+      ++size;
+      const int i = static_cast<int>(q % g.nx), j = static_cast<int>(q / g.nx);
+      const int ni[4] = {i - 1, i + 1, i, i}, nj[4] = {j, j, j - 1, j + 1};
+      for (int k = 0; k < 4; ++k) {
+        if (ni[k] < 0 || nj[k] < 0 || ni[k] >= g.nx || nj[k] >= g.ny) continue;
+        const size_t r = g.index(ni[k], nj[k]);
+        if (moving[r] && label[r] < 0) {
+          label[r] = static_cast<int>(c);
+          stack.push_back(r);
+        }
+      }
+    }
+    if (size > best_size) {
+      best_size = size;
+      best = static_cast<int>(c);
+    }
+  }
+  if (best_size < 4)
+    throw Error("automatic ROI: found no region moving with breathing in the first " +
+                std::to_string(static_cast<int>(times.back() - times.front())) + " s; pass --roi");
+  AutoRoi out;
+  out.moving_cells = best_size;
+  out.seconds_used = times.back() - times.front();
+  double x0 = 1e9, x1 = -1e9, y0 = 1e9, y1 = -1e9, top = 0;
+  for (size_t c = 0; c < cells; ++c) {
+    if (label[c] != best) continue;
+    const int i = static_cast<int>(c % g.nx), j = static_cast<int>(c / g.nx);
+    x0 = std::min(x0, g.x0 + i * g.cell_m);
+    x1 = std::max(x1, g.x0 + (i + 1) * g.cell_m);
+    y0 = std::min(y0, g.y0 + j * g.cell_m);
+    y1 = std::max(y1, g.y0 + (j + 1) * g.cell_m);
+  }
+  // The whole body inside the box is in, up to its highest point.
+  for (size_t c = 0; c < cells; ++c) {
+    const int i = static_cast<int>(c % g.nx), j = static_cast<int>(c / g.nx);
+    const double x = g.x0 + (i + 0.5) * g.cell_m, y = g.y0 + (j + 0.5) * g.cell_m;
+    if (x > x0 && x < x1 && y > y0 && y < y1) top = std::max(top, mean_h[c]);
+  }
+  out.roi.min = {x0 - o.margin_m, y0 - o.margin_m, -0.02};
+  out.roi.max = {x1 + o.margin_m, y1 + o.margin_m, top + 0.05};
+  return out;
+}
+
+}  // namespace breathcam

@@ -1,0 +1,35 @@
+#pragma once
+/// Finds the thoraco-abdominal region by itself: the part of the scene above
+/// the mattress that moves with the breathing.
+#include <string>
+
+#include "io/frame_source.h"
+#include "io/types.h"
+
+namespace breathcam {
+
+struct AutoRoiOptions {
+  double seconds = 20;          ///< of the recording examined (from its start)
+  double cell_m = 0.01;         ///< coarse grid of the motion analysis
+  double fine_cell_m = 0.0025;  ///< drawn at this, averaged into the coarse cells (less noise)
+  double search_half_m =
+      0.6;  ///< search within this of the world origin (the board lay on the bed)
+  double min_height_m = 0.01;  ///< above the mattress: on the body
+  double band_low_s = 4.0;     ///< slower than this is drift, not breathing
+  double band_high_s = 0.2;    ///< faster than this is noise
+  double min_t = 6.0;          ///< t-statistic of a cell's in-phase motion with the breathing
+  double margin_m = 0.03;      ///< added around the moving region
+};
+
+struct AutoRoi {
+  Roi roi;
+  int moving_cells = 0;
+  double seconds_used = 0;
+};
+
+/// Reads frames of `source` (up to options.seconds), then returns the box
+/// around the largest connected region that moves in phase with the overall
+/// breathing signal. Throws Error when nothing above the mattress moves.
+AutoRoi find_breathing_roi(FrameSource& source, const Rig& rig, const AutoRoiOptions& options = {});
+
+}  // namespace breathcam

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <vector>
 
+#include "io/sensor_noise.h"
 #include "sim/rng.h"
 
 namespace breathcam::sim {
@@ -19,7 +20,7 @@ class GrazingTable {
     for (int i = 0; i <= kN; ++i) {
       const double c = std::max(static_cast<double>(i) / kN, 1e-3);
       const double th = std::acos(c);
-      t_[i] = static_cast<float>(th * th / ((kHalfPi - th) * (kHalfPi - th)));
+      t_[i] = static_cast<float>(kinect_incidence_term(th));
     }
   }
   float operator()(float c) const {
@@ -54,8 +55,7 @@ const float* ray_inv_norms(const Intrinsics& in) {
 }  // namespace
 
 double kinect_axial_sigma_mm(double z, double th) {
-  return 1.5 - 0.5 * z + 0.3 * z * z +
-         0.1 * std::pow(z, 1.5) * th * th / ((kHalfPi - th) * (kHalfPi - th));
+  return breathcam::kinect_axial_sigma_mm(z, kinect_incidence_term(th));
 }
 
 DepthImage apply_sensor(const DepthRender& clean, const Intrinsics& in, const SensorModel& m,
@@ -163,8 +163,7 @@ DepthImage apply_sensor(const DepthRender& clean, const Intrinsics& in, const Se
       const Eigen::Vector3f& n = normals[faces[src]];
       const float c = std::abs(n.x() * ray_x[u] + n.y() * ry + n.z()) * inv_norm[p];
       if (c < cos_max) continue;
-      const float sigma = noise_scale * (1.5f - 0.5f * depth + 0.3f * depth * depth +
-                                         0.1f * depth * std::sqrt(depth) * grazing(c));
+      const float sigma = noise_scale * breathcam::kinect_axial_sigma_mm(depth, grazing(c));
       const float mm = depth * 1000.0f + offset + radial * (ru2[u] + rv2) +
                        sigma * FastRng::normal_from_bits(normal_table, static_cast<uint16_t>(bits));
       // Round to the whole millimetres the format holds (mm > 0 here).

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "io/pinhole.h"
+#include "io/sensor_noise.h"
 #include "volume/camera_rays.h"
 
 namespace breathcam {
@@ -116,8 +117,8 @@ void detail::depth_to_height_grid(const DepthImage& depth, const CameraRays& ray
       const float x = std::max(cos_t, 0.05f);
       const float th =
           std::sqrt(1 - x) * (1.5707288f + x * (-0.2121144f + x * (0.0742610f - 0.0187293f * x)));
-      const float zm = zmax, g = th / (kHalfPiF - th);
-      const float sigma_mm = 1.5f - 0.5f * zm + 0.3f * zm * zm + 0.1f * zm * std::sqrt(zm) * g * g;
+      const float g = th / (kHalfPiF - th);
+      const float sigma_mm = kinect_axial_sigma_mm(zmax, g * g);
       // A depth error σ moves the point along the ray; its height error is σ·|ray_z|.
       const float sigma_h = sigma_mm * 0.001f * std::abs(ray.z()) + 1e-4f;
       const float weight = cos_t / (sigma_h * sigma_h);

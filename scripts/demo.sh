@@ -9,7 +9,7 @@ cd "$(dirname "$0")/.."
 out=${1:-out/paper-table1}
 shift || true
 bash scripts/install-deps.sh
-bash scripts/build.sh --no-bench
+bash scripts/build.sh
 ./build/src/app/breathcam simulate --preset paper-table1 --out "$out" --force "$@"
 ./build/src/app/breathcam inspect "$out"
 ./build/src/app/breathcam calibrate "$out/calib" --board "$out/board.json" -o "$out/rig.json"

@@ -36,20 +36,26 @@ class GrazingTable {
 };
 // 1/|(x, y, 1)| of every pixel ray, cached for the last intrinsics seen by this thread.
 const float* ray_inv_norms(const Intrinsics& in) {
-  thread_local Intrinsics key;
-  thread_local std::vector<float> table;
-  if (key.width != in.width || key.height != in.height || key.fx != in.fx || key.fy != in.fy ||
-      key.cx != in.cx || key.cy != in.cy || table.empty()) {
-    key = in;
-    table.resize(static_cast<size_t>(in.width) * in.height);
-    for (int v = 0; v < in.height; ++v)
-      for (int u = 0; u < in.width; ++u) {
-        const double x = (u - in.cx) / in.fx, y = (v - in.cy) / in.fy;
-        table[static_cast<size_t>(v) * in.width + u] =
-            static_cast<float>(1 / std::sqrt(x * x + y * y + 1));
-      }
-  }
-  return table.data();
+  // One table per camera this thread renders (frames of several cameras interleave).
+  struct Entry {
+    Intrinsics key;
+    std::vector<float> table;
+  };
+  thread_local std::vector<Entry> cache;
+  for (const Entry& e : cache)
+    if (e.key.width == in.width && e.key.height == in.height && e.key.fx == in.fx &&
+        e.key.fy == in.fy && e.key.cx == in.cx && e.key.cy == in.cy)
+      return e.table.data();
+  if (cache.size() >= 16) cache.erase(cache.begin());
+  Entry e{in, std::vector<float>(static_cast<size_t>(in.width) * in.height)};
+  for (int v = 0; v < in.height; ++v)
+    for (int u = 0; u < in.width; ++u) {
+      const double x = (u - in.cx) / in.fx, y = (v - in.cy) / in.fy;
+      e.table[static_cast<size_t>(v) * in.width + u] =
+          static_cast<float>(1 / std::sqrt(x * x + y * y + 1));
+    }
+  cache.push_back(std::move(e));
+  return cache.back().table.data();
 }
 
 }  // namespace

@@ -89,19 +89,17 @@ void run(const ProcessArgs& a) {
   const int64_t total = source->size_hint();
   const auto t0 = std::chrono::steady_clock::now();
   auto last = t0;
-  auto keep = [&](const std::vector<VolumeSample>& samples) {
-    for (const VolumeSample& s : samples) {
-      // Each returned sample was computed just now; its coverage is the last one.
-      if (hv.last_coverage() < a.min_coverage) {
-        ++low_coverage;
-        continue;
-      }
-      coverage_sum += hv.last_coverage();
-      curve.push_back(s);
+  hv.set_observer([&](const VolumeSample& s, const HeightGrid&, double coverage) {
+    if (coverage < a.min_coverage) {
+      ++low_coverage;
+      return;
     }
-  };
+    coverage_sum += coverage;
+    curve.push_back(s);
+  });
+
   while (auto f = source->next()) {
-    keep(hv.push(*f));
+    hv.push(*f);  // samples arrive through the observer
     ++frames;
     const auto now = std::chrono::steady_clock::now();
     if (now - last > std::chrono::seconds(1) || frames == total) {
@@ -110,7 +108,7 @@ void run(const ProcessArgs& a) {
                    static_cast<long long>(frames), static_cast<long long>(total), curve.size());
     }
   }
-  keep(hv.finish());
+  hv.finish();
   std::fprintf(stderr, "\n");
   const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (curve.empty())

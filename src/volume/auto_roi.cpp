@@ -47,34 +47,32 @@ AutoRoi find_breathing_roi(FrameSource& source, const Rig& rig, const AutoRoiOpt
   const size_t cells = g.h.size();
   std::vector<std::vector<float>> grids;  // one coarse grid a sample
   std::vector<double> times;
-  auto keep = [&](const std::vector<VolumeSample>& samples) {
-    for (const VolumeSample& s : samples) {
-      std::vector<float> coarse(cells, std::nanf(""));
-      for (int j = 0; j < g.ny; ++j)
-        for (int i = 0; i < g.nx; ++i) {
-          float sum = 0;
-          int n = 0;
-          for (int dj = 0; dj < b; ++dj)
-            for (int di = 0; di < b; ++di) {
-              const float h = fine.h[fine.index(i * b + di, j * b + dj)];
-              if (!std::isnan(h)) {
-                sum += h;
-                ++n;
-              }
+  hv.set_observer([&](const VolumeSample& s, const HeightGrid& fused, double) {
+    std::vector<float> coarse(cells, std::nanf(""));
+    for (int j = 0; j < g.ny; ++j)
+      for (int i = 0; i < g.nx; ++i) {
+        float sum = 0;
+        int n = 0;
+        for (int dj = 0; dj < b; ++dj)
+          for (int di = 0; di < b; ++di) {
+            const float h = fused.h[fused.index(i * b + di, j * b + dj)];
+            if (!std::isnan(h)) {
+              sum += h;
+              ++n;
             }
-          if (n > b * b / 2) coarse[g.index(i, j)] = sum / n;
-        }
-      grids.push_back(std::move(coarse));
-      times.push_back(s.t_s);
-    }
-  };
+          }
+        if (n > b * b / 2) coarse[g.index(i, j)] = sum / n;
+      }
+    grids.push_back(std::move(coarse));
+    times.push_back(s.t_s);
+  });
   double t0 = -1;
   while (auto f = source.next()) {
     if (t0 < 0) t0 = f->t_s;
     if (f->t_s - t0 > o.seconds) break;
-    keep(hv.push(*f));
+    hv.push(*f);  // samples arrive through the observer
   }
-  keep(hv.finish());
+  hv.finish();
   const size_t n = grids.size();
   if (n < 20)
     throw Error("automatic ROI: too few frames (" + std::to_string(n) +

@@ -193,7 +193,9 @@ VolumeSample HeightfieldVolume::compute(double t) {
   }
   coverage_ = static_cast<double>(seen) / fused_.h.size();
   fill_holes(fused_, o_.hole_fill_cells);
-  return {t, grid_volume_ml(fused_)};
+  const VolumeSample sample{t, grid_volume_ml(fused_)};
+  if (observer_) observer_(sample, fused_, coverage_);
+  return sample;
 }
 
 }  // namespace breathcam

@@ -5,6 +5,7 @@
 /// and fused by their noise, small holes are filled, and height × area is
 /// summed inside the ROI.
 #include <deque>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -43,9 +44,16 @@ class HeightfieldVolume {
   const std::vector<std::string>& warnings() const { return warnings_; }
   /// Cameras that contributed at least one frame.
   std::vector<std::string> cameras_used() const;
-  /// The fused height grid of the last sample (for pictures and PLY output).
+  /// Called for every sample as it is computed, with that sample's fused grid
+  /// (holes filled) and the share of the ROI's cells some camera measured
+  /// (before hole filling). push() may return several samples at once; only
+  /// the observer sees each one's own grid and coverage.
+  using SampleObserver =
+      std::function<void(const VolumeSample& sample, const HeightGrid& fused, double coverage)>;
+  void set_observer(SampleObserver observer) { observer_ = std::move(observer); }
+  /// The fused grid's geometry (and the most recent sample's heights).
   const HeightGrid& last_grid() const { return fused_; }
-  /// Share of the ROI's cells that some camera measured in the last sample (before hole filling).
+  /// Coverage of the most recent sample.
   double last_coverage() const { return coverage_; }
 
  private:
@@ -76,6 +84,7 @@ class HeightfieldVolume {
   double now_ = -1e300;
   HeightGrid fused_;
   double coverage_ = 0;
+  SampleObserver observer_;
   std::vector<std::string> warnings_;
 };
 

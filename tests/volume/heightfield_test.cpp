@@ -164,6 +164,39 @@ TEST(Heightfield, CameraThatStopsIsLeftOutWithAWarning) {
   EXPECT_TRUE(warned);
 }
 
+// When the non-reference camera loses frames, its next frame completes several samples in
+// one push(); the observer sees each with its own grid and coverage.
+TEST(Heightfield, ObserverSeesEverySampleOfABatch) {
+  const sim::Preset p = paper(1, 1.0);
+  const sim::SimulatedSession s(p.sessions[1].spec);
+  HeightfieldVolume hv(s.cameras(), s.true_rig(p.board),
+                       sim::hand_roi(p.sessions[1].spec.scene.phantom));
+  std::vector<VolumeSample> observed;
+  hv.set_observer([&](const VolumeSample& v, const HeightGrid& fused, double coverage) {
+    EXPECT_DOUBLE_EQ(v.volume_ml, grid_volume_ml(fused));  // this sample's own grid
+    EXPECT_GT(coverage, 0.5);
+    observed.push_back(v);
+  });
+  std::vector<VolumeSample> returned;
+  size_t largest_batch = 0;
+  int reference = -1;  // the first camera to send
+  for (auto src = s.frame_source(); auto f = src->next();) {
+    if (reference < 0) reference = f->camera;
+    if (f->camera != reference && f->index >= 1 && f->index <= 9)
+      continue;  // the other loses 9 frames
+    const auto batch = hv.push(*f);
+    largest_batch = std::max(largest_batch, batch.size());
+    returned.insert(returned.end(), batch.begin(), batch.end());
+  }
+  for (const auto& v : hv.finish()) returned.push_back(v);
+  EXPECT_GE(largest_batch, 5u);
+  ASSERT_EQ(observed.size(), returned.size());
+  for (size_t k = 0; k < observed.size(); ++k) {
+    EXPECT_EQ(observed[k].t_s, returned[k].t_s);
+    EXPECT_EQ(observed[k].volume_ml, returned[k].volume_ml);
+  }
+}
+
 TEST(Heightfield, RigWithoutASessionCamera) {
   const sim::Preset p = paper(1, 0.2);
   const sim::SimulatedSession s(p.sessions[1].spec);

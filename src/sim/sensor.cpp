@@ -60,10 +60,6 @@ const float* ray_inv_norms(const Intrinsics& in) {
 
 }  // namespace
 
-double kinect_axial_sigma_mm(double z, double th) {
-  return breathcam::kinect_axial_sigma_mm(z, kinect_incidence_term(th));
-}
-
 DepthImage apply_sensor(const DepthRender& clean, const Intrinsics& in, const SensorModel& m,
                         const CommonShift& shift, uint64_t seed) {
   static const GrazingTable grazing;

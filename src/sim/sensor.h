@@ -8,9 +8,7 @@
 
 namespace breathcam::sim {
 
-/// Kinect v2 axial noise σ in mm at depth z (m) and incidence angle θ (rad),
-/// Fankhauser et al. 2015: 1.5 − 0.5z + 0.3z² + 0.1·z^1.5·θ²/(π/2 − θ)².
-double kinect_axial_sigma_mm(double z_m, double theta_rad);
+/// The sensor noise model itself: io/sensor_noise.h (shared with the processing).
 
 /// Common-mode depth shift of one frame, mm: added to every pixel, plus
 /// radial_mm·r² where r = 1 at the image corners.

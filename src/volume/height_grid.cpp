@@ -31,13 +31,6 @@ void HeightGrid::clear() {
   w.assign(static_cast<size_t>(nx) * ny, 0.0f);
 }
 
-void depth_to_height_grid(const DepthImage& depth, const CameraParameters& cam, const Roi& roi,
-                          const DepthCorrection& corr, double max_step_m, HeightGrid& grid) {
-  const detail::CameraRays rays = detail::camera_rays(cam);
-  detail::depth_to_height_grid(depth, rays, {0, 0, depth.width - 1, depth.height - 1}, roi, corr,
-                               max_step_m, grid);
-}
-
 void detail::depth_to_height_grid(const DepthImage& depth, const CameraRays& rays,
                                   const PixelBox& box, const Roi& roi, const DepthCorrection& corr,
                                   double max_step_m, HeightGrid& grid) {

@@ -26,19 +26,15 @@ struct DepthCorrection {
   double radial_mm = 0;
 };
 
-/// Triangulates the depth image (neighbouring pixels, no triangle across a
-/// depth step larger than `max_step_m`) in the world frame and draws it onto
-/// `grid` seen from above, keeping the topmost surface in each cell. Only
-/// pixels whose point falls inside `roi` are used. Each cell's weight is the
-/// inverse variance of the sensor's height there (Kinect v2 axial model and
-/// incidence angle).
-void depth_to_height_grid(const DepthImage& depth, const CameraParameters& camera, const Roi& roi,
-                          const DepthCorrection& correction, double max_step_m, HeightGrid& grid);
-
 namespace detail {
 struct CameraRays;
 struct PixelBox;
-/// The same with the camera's rays precomputed and only the pixels of `box` read.
+/// Triangulates the depth image in the world frame (neighbouring pixels of
+/// `box`, rays precomputed; no triangle across a depth step larger than
+/// `max_step_m`) and draws it onto `grid` seen from above, keeping the topmost
+/// surface in each cell. Only pixels whose point falls inside `roi` are used.
+/// Each cell's weight is the inverse variance of the sensor's height there
+/// (Kinect v2 axial model and incidence angle).
 void depth_to_height_grid(const DepthImage& depth, const CameraRays& rays, const PixelBox& box,
                           const Roi& roi, const DepthCorrection& correction, double max_step_m,
                           HeightGrid& grid);

@@ -1,5 +1,7 @@
 #include "sim/sensor.h"
 
+#include "io/sensor_noise.h"
+
 #include <cmath>
 #include <cstdio>
 
@@ -68,7 +70,7 @@ PlaneStats measure_plane(double distance, double incidence_deg, const SensorMode
       sum += e;
       sum2 += e * e;
       const double th = std::acos(std::abs(n_cam.dot(pixel_ray(cam.intrinsics, u, v))));
-      const double sigma = kinect_axial_sigma_mm(exact / 1000, th);
+      const double sigma = kinect_axial_sigma_mm(exact / 1000, kinect_incidence_term(th));
       model2 += sigma * sigma + 1.0 / 12.0;  // plus 1 mm quantisation
       ++s.valid;
     }
@@ -79,9 +81,10 @@ PlaneStats measure_plane(double distance, double incidence_deg, const SensorMode
 }
 
 TEST(Sensor, AxialNoiseModelValues) {
-  EXPECT_NEAR(kinect_axial_sigma_mm(1.0, 0.0), 1.3, 1e-12);
-  EXPECT_NEAR(kinect_axial_sigma_mm(2.0, 0.0), 1.7, 1e-12);
-  EXPECT_NEAR(kinect_axial_sigma_mm(1.0, kPi / 4), 1.3 + 0.1, 1e-12);  // θ = π/4: θ²/(π/2−θ)² = 1
+  EXPECT_NEAR(kinect_axial_sigma_mm(1.0, kinect_incidence_term(0.0)), 1.3, 1e-12);
+  EXPECT_NEAR(kinect_axial_sigma_mm(2.0, kinect_incidence_term(0.0)), 1.7, 1e-12);
+  EXPECT_NEAR(kinect_axial_sigma_mm(1.0, kinect_incidence_term(kPi / 4)), 1.3 + 0.1,
+              1e-12);  // θ = π/4: θ²/(π/2−θ)² = 1
 }
 
 TEST(Sensor, ExactPlaneDepthAtKnownDistanceAndTilt) {

@@ -116,7 +116,9 @@ TEST(Simulation, WrittenSessionReadsBackIdentical) {
       EXPECT_NEAR(fa->t_s, fb->t_s, 1e-9);
       EXPECT_EQ(fa->depth.mm, fb->depth.mm);
       ASSERT_EQ(fa->ir.has_value(), fb->ir.has_value());
-      if (fb->ir) EXPECT_EQ(fa->ir->values, fb->ir->values);
+      if (fb->ir) {
+        EXPECT_EQ(fa->ir->values, fb->ir->values);
+      }
       ++n;
     }
     EXPECT_FALSE(a->next().has_value());

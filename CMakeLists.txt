@@ -29,10 +29,13 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs aruco calib3d)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(Open3D REQUIRED)
+find_package(OpenMP REQUIRED)
 
 # One library per pipeline stage; each exposes a namespaced alias breathcam::<stage>.
 add_subdirectory(src/io)
 add_subdirectory(src/calib)
+add_subdirectory(src/surface)
 add_subdirectory(src/volume)
 add_subdirectory(src/sim)
 add_subdirectory(src/app)

@@ -10,3 +10,8 @@ target_link_libraries(calib_accuracy PRIVATE breathcam::calib breathcam::sim)
 add_executable(volume_bench volume_bench.cpp)
 target_include_directories(volume_bench PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(volume_bench PRIVATE breathcam::volume breathcam::sim benchmark::benchmark benchmark::benchmark_main)
+
+# The poisson method against the plain Open3D chain on the same cropped clouds.
+add_executable(poisson_bench poisson_bench.cpp)
+target_include_directories(poisson_bench PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(poisson_bench PRIVATE breathcam::volume breathcam::sim Open3D::Open3D benchmark::benchmark benchmark::benchmark_main)

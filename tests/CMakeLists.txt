@@ -18,7 +18,6 @@ breathcam_test(calib_tests
   LIBS breathcam::calib breathcam::sim)
 # Open3D is not built with sanitizers; its reader is checked in the plain build only.
 if(NOT BREATHCAM_SANITIZE)
-  find_package(Open3D REQUIRED)
   breathcam_test(open3d_tests SOURCES calib/open3d_reader_test.cpp LIBS breathcam::io Open3D::Open3D)
 endif()
 breathcam_test(sim_tests
@@ -30,5 +29,9 @@ breathcam_test(sim_tests
 add_test(NAME cli.end_to_end COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_test.sh $<TARGET_FILE:breathcam>)
 
 breathcam_test(volume_tests
-  SOURCES volume/heightfield_test.cpp volume/auto_roi_test.cpp
+  SOURCES volume/heightfield_test.cpp volume/auto_roi_test.cpp volume/poisson_volume_test.cpp
   LIBS breathcam::volume breathcam::sim)
+
+breathcam_test(surface_tests
+  SOURCES surface/surface_test.cpp
+  LIBS breathcam::surface)

@@ -74,6 +74,13 @@ struct CameraParameters {
   Eigen::Isometry3d world_to_camera = Eigen::Isometry3d::Identity();
 };
 
+/// Per-camera correction of depth shifts common to large parts of the image,
+/// in mm: corrected = depth − (offset_mm + radial_mm·r²), r = 1 at the image corners.
+struct DepthCorrection {
+  double offset_mm = 0;
+  double radial_mm = 0;
+};
+
 /// Calibrated rig (spec §4).
 struct Rig {
   Board board;

@@ -3,7 +3,10 @@ add_library(breathcam_volume
   height_grid.cpp
   mattress_reference.cpp
   heightfield_volume.cpp
-  auto_roi.cpp)
+  auto_roi.cpp
+  mesh_volume.cpp
+  frame_sync.cpp
+  poisson_volume.cpp)
 add_library(breathcam::volume ALIAS breathcam_volume)
 target_include_directories(breathcam_volume PUBLIC ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(breathcam_volume PUBLIC breathcam::io Eigen3::Eigen)
+target_link_libraries(breathcam_volume PUBLIC breathcam::io breathcam::surface Eigen3::Eigen)

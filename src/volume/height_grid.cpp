@@ -31,6 +31,96 @@ void HeightGrid::clear() {
   w.assign(static_cast<size_t>(nx) * ny, 0.0f);
 }
 
+void fill_holes(HeightGrid& g, int passes) {
+  std::vector<float> next;
+  for (int pass = 0; pass < passes; ++pass) {
+    next = g.h;
+    bool changed = false;
+    for (int j = 0; j < g.ny; ++j)
+      for (int i = 0; i < g.nx; ++i) {
+        const size_t k = g.index(i, j);
+        if (!std::isnan(g.h[k])) continue;
+        float sum = 0;
+        int n = 0;
+        const int di[4] = {-1, 1, 0, 0}, dj[4] = {0, 0, -1, 1};
+        for (int q = 0; q < 4; ++q) {
+          const int a = i + di[q], b = j + dj[q];
+          if (a < 0 || b < 0 || a >= g.nx || b >= g.ny) continue;
+          const float h = g.h[g.index(a, b)];
+          if (!std::isnan(h)) {
+            sum += h;
+            ++n;
+          }
+        }
+        if (n) {
+          next[k] = sum / n;
+          changed = true;
+        }
+      }
+    g.h.swap(next);
+    if (!changed) break;
+  }
+}
+
+PointCloud height_grid_points(const HeightGrid& g) {
+  PointCloud c;
+  for (int j = 0; j < g.ny; ++j)
+    for (int i = 0; i < g.nx; ++i) {
+      const size_t k = g.index(i, j);
+      if (g.w[k] > 0 && !std::isnan(g.h[k]))
+        c.points.emplace_back(g.x0 + (i + 0.5) * g.cell_m, g.y0 + (j + 0.5) * g.cell_m, g.h[k]);
+    }
+  return c;
+}
+
+TriangleMesh height_grid_mesh(const HeightGrid& g) {
+  TriangleMesh m;
+  std::vector<int> id(g.h.size(), -1);
+  for (int j = 0; j < g.ny; ++j)
+    for (int i = 0; i < g.nx; ++i) {
+      const size_t k = g.index(i, j);
+      if (std::isnan(g.h[k])) continue;
+      id[k] = static_cast<int>(m.vertices.size());
+      m.vertices.emplace_back(g.x0 + (i + 0.5) * g.cell_m, g.y0 + (j + 0.5) * g.cell_m, g.h[k]);
+    }
+  for (int j = 0; j + 1 < g.ny; ++j)
+    for (int i = 0; i + 1 < g.nx; ++i) {
+      const int a = id[g.index(i, j)], b = id[g.index(i + 1, j)], c = id[g.index(i, j + 1)],
+                d = id[g.index(i + 1, j + 1)];
+      if (a < 0 || b < 0 || c < 0 || d < 0) continue;
+      m.triangles.emplace_back(a, b, d);  // counter-clockwise from above
+      m.triangles.emplace_back(a, d, c);
+    }
+  return m;
+}
+
+void detail::draw_from_above(const Eigen::Vector3f& a, const Eigen::Vector3f& b,
+                             const Eigen::Vector3f& c, float weight, HeightGrid& grid) {
+  const double det = (b.x() - a.x()) * (c.y() - a.y()) - (c.x() - a.x()) * (b.y() - a.y());
+  if (std::abs(det) < 1e-14) return;
+  const double xmin = std::min({a.x(), b.x(), c.x()}), xmax = std::max({a.x(), b.x(), c.x()});
+  const double ymin = std::min({a.y(), b.y(), c.y()}), ymax = std::max({a.y(), b.y(), c.y()});
+  const int i0 = std::max(0, static_cast<int>(std::ceil((xmin - grid.x0) / grid.cell_m - 0.5)));
+  const int i1 =
+      std::min(grid.nx - 1, static_cast<int>(std::floor((xmax - grid.x0) / grid.cell_m - 0.5)));
+  const int j0 = std::max(0, static_cast<int>(std::ceil((ymin - grid.y0) / grid.cell_m - 0.5)));
+  const int j1 =
+      std::min(grid.ny - 1, static_cast<int>(std::floor((ymax - grid.y0) / grid.cell_m - 0.5)));
+  for (int j = j0; j <= j1; ++j)
+    for (int i = i0; i <= i1; ++i) {
+      const double px = grid.x0 + (i + 0.5) * grid.cell_m, py = grid.y0 + (j + 0.5) * grid.cell_m;
+      const double l1 = ((px - a.x()) * (c.y() - a.y()) - (c.x() - a.x()) * (py - a.y())) / det;
+      const double l2 = ((b.x() - a.x()) * (py - a.y()) - (px - a.x()) * (b.y() - a.y())) / det;
+      if (l1 < -1e-9 || l2 < -1e-9 || l1 + l2 > 1 + 1e-9) continue;
+      const float z = static_cast<float>(a.z() + l1 * (b.z() - a.z()) + l2 * (c.z() - a.z()));
+      const size_t k = grid.index(i, j);
+      if (!(grid.w[k] > 0) || z > grid.h[k]) {
+        grid.h[k] = z;
+        grid.w[k] = weight;
+      }
+    }
+}
+
 void detail::depth_to_height_grid(const DepthImage& depth, const CameraRays& rays,
                                   const PixelBox& box, const Roi& roi, const DepthCorrection& corr,
                                   double max_step_m, HeightGrid& grid) {
@@ -62,33 +152,6 @@ void detail::depth_to_height_grid(const DepthImage& depth, const CameraRays& ray
       zc[b] = z;
     }
 
-  // Two triangles a pixel quad, drawn from above: barycentric height at cell centres.
-  auto draw = [&](const Eigen::Vector3f& a, const Eigen::Vector3f& b, const Eigen::Vector3f& c,
-                  float weight) {
-    const double det = (b.x() - a.x()) * (c.y() - a.y()) - (c.x() - a.x()) * (b.y() - a.y());
-    if (std::abs(det) < 1e-14) return;
-    const double xmin = std::min({a.x(), b.x(), c.x()}), xmax = std::max({a.x(), b.x(), c.x()});
-    const double ymin = std::min({a.y(), b.y(), c.y()}), ymax = std::max({a.y(), b.y(), c.y()});
-    const int i0 = std::max(0, static_cast<int>(std::ceil((xmin - grid.x0) / grid.cell_m - 0.5)));
-    const int i1 =
-        std::min(grid.nx - 1, static_cast<int>(std::floor((xmax - grid.x0) / grid.cell_m - 0.5)));
-    const int j0 = std::max(0, static_cast<int>(std::ceil((ymin - grid.y0) / grid.cell_m - 0.5)));
-    const int j1 =
-        std::min(grid.ny - 1, static_cast<int>(std::floor((ymax - grid.y0) / grid.cell_m - 0.5)));
-    for (int j = j0; j <= j1; ++j)
-      for (int i = i0; i <= i1; ++i) {
-        const double px = grid.x0 + (i + 0.5) * grid.cell_m, py = grid.y0 + (j + 0.5) * grid.cell_m;
-        const double l1 = ((px - a.x()) * (c.y() - a.y()) - (c.x() - a.x()) * (py - a.y())) / det;
-        const double l2 = ((b.x() - a.x()) * (py - a.y()) - (px - a.x()) * (b.y() - a.y())) / det;
-        if (l1 < -1e-9 || l2 < -1e-9 || l1 + l2 > 1 + 1e-9) continue;
-        const float z = static_cast<float>(a.z() + l1 * (b.z() - a.z()) + l2 * (c.z() - a.z()));
-        const size_t k = grid.index(i, j);
-        if (!(grid.w[k] > 0) || z > grid.h[k]) {
-          grid.h[k] = z;
-          grid.w[k] = weight;
-        }
-      }
-  };
   const float step = static_cast<float>(max_step_m);
   for (int v = 0; v + 1 < BH; ++v)
     for (int u = 0; u + 1 < BW; ++u) {
@@ -115,8 +178,9 @@ void detail::depth_to_height_grid(const DepthImage& depth, const CameraRays& ray
       // A depth error σ moves the point along the ray; its height error is σ·|ray_z|.
       const float sigma_h = sigma_mm * 0.001f * std::abs(ray.z()) + 1e-4f;
       const float weight = cos_t / (sigma_h * sigma_h);
-      draw(P[p00], P[p10], P[p11], weight);
-      draw(P[p00], P[p11], P[p01], weight);
+      // Two triangles a pixel quad, drawn from above.
+      detail::draw_from_above(P[p00], P[p10], P[p11], weight, grid);
+      detail::draw_from_above(P[p00], P[p11], P[p01], weight, grid);
     }
 }
 

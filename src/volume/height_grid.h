@@ -3,7 +3,10 @@
 #include <cstdint>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "io/types.h"
+#include "surface/point_cloud.h"
 
 namespace breathcam {
 
@@ -19,12 +22,14 @@ struct HeightGrid {
   size_t index(int i, int j) const { return static_cast<size_t>(j) * nx + i; }
 };
 
-/// Per-camera correction of depth shifts common to large parts of the image,
-/// in mm: corrected = depth − (offset_mm + radial_mm·r²), r = 1 at the image corners.
-struct DepthCorrection {
-  double offset_mm = 0;
-  double radial_mm = 0;
-};
+/// Fills cells without data from the mean of their measured 4-neighbours, one
+/// ring a pass, up to `passes` rings (weights stay 0: filled, not measured).
+void fill_holes(HeightGrid& grid, int passes);
+
+/// The grid's measured cells as points (cell centres at their heights), for viewing.
+PointCloud height_grid_points(const HeightGrid& grid);
+/// The grid as a surface (two triangles a square of four cells with heights), for viewing.
+TriangleMesh height_grid_mesh(const HeightGrid& grid);
 
 namespace detail {
 struct CameraRays;
@@ -38,6 +43,11 @@ struct PixelBox;
 void depth_to_height_grid(const DepthImage& depth, const CameraRays& rays, const PixelBox& box,
                           const Roi& roi, const DepthCorrection& correction, double max_step_m,
                           HeightGrid& grid);
+/// Draws triangle abc (world metres) onto `grid` seen from above: each cell
+/// centre inside its x–y projection gets the triangle's height there if the
+/// cell is empty or lower (the topmost surface wins), with `weight`.
+void draw_from_above(const Eigen::Vector3f& a, const Eigen::Vector3f& b, const Eigen::Vector3f& c,
+                     float weight, HeightGrid& grid);
 }  // namespace detail
 
 }  // namespace breathcam

@@ -11,37 +11,6 @@ namespace breathcam {
 namespace {
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 
-// Fills cells without data from their neighbours, a ring at a time.
-void fill_holes(HeightGrid& g, int passes) {
-  std::vector<float> next;
-  for (int pass = 0; pass < passes; ++pass) {
-    next = g.h;
-    bool changed = false;
-    for (int j = 0; j < g.ny; ++j)
-      for (int i = 0; i < g.nx; ++i) {
-        const size_t k = g.index(i, j);
-        if (!std::isnan(g.h[k])) continue;
-        float sum = 0;
-        int n = 0;
-        const int di[4] = {-1, 1, 0, 0}, dj[4] = {0, 0, -1, 1};
-        for (int q = 0; q < 4; ++q) {
-          const int a = i + di[q], b = j + dj[q];
-          if (a < 0 || b < 0 || a >= g.nx || b >= g.ny) continue;
-          const float h = g.h[g.index(a, b)];
-          if (!std::isnan(h)) {
-            sum += h;
-            ++n;
-          }
-        }
-        if (n) {
-          next[k] = sum / n;
-          changed = true;
-        }
-      }
-    g.h.swap(next);
-    if (!changed) break;
-  }
-}
 }  // namespace
 
 double grid_volume_ml(const HeightGrid& g) {

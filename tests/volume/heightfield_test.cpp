@@ -7,6 +7,7 @@
 #include "sim/presets.h"
 #include "sim/sensor.h"
 #include "sim/simulation.h"
+#include "static_scenes.h"
 #include "test_util.h"
 #include "volume/mattress_reference.h"
 
@@ -97,17 +98,9 @@ TEST(Heightfield, StaticDomeOfKnownVolume) {
 
 TEST(Heightfield, StaticBoxOfKnownVolume) {
   sim::Preset p = paper(1, 1.0);
-  sim::SessionSpec spec = p.sessions[1].spec;
-  spec.ventilator.reset();
-  spec.scene.patient = false;
-  Roi box;
-  box.min = {0.09, -0.20, 0.0};
-  box.max = {0.33, -0.10, 0.06};  // 240 × 100 × 60 mm = 1440 mL
-  spec.scene.boxes.push_back(box);
-  const sim::SimulatedSession s(spec);
-  Roi roi;
-  roi.min = {0.06, -0.23, -0.02};
-  roi.max = {0.36, -0.07, 0.10};
+  const test::BoxScene scene = test::box_scene(p.sessions[1].spec);
+  const sim::SimulatedSession s(scene.spec);
+  const Roi& roi = scene.roi;
   const Processed r = process(s, s.true_rig(p.board), roi);
   ASSERT_GT(r.curve.size(), 25u);
   // Goal: within 0.5 %. Measured: +2.2 % (+32 mL): drawn from above, the

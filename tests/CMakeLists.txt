@@ -35,3 +35,7 @@ breathcam_test(volume_tests
 breathcam_test(surface_tests
   SOURCES surface/surface_test.cpp
   LIBS breathcam::surface)
+
+breathcam_test(breath_tests
+  SOURCES breath/breath_analysis_test.cpp
+  LIBS breathcam::breath breathcam::sim)

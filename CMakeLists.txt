@@ -38,6 +38,7 @@ add_subdirectory(src/calib)
 add_subdirectory(src/surface)
 add_subdirectory(src/volume)
 add_subdirectory(src/breath)
+add_subdirectory(src/report)
 add_subdirectory(src/sim)
 add_subdirectory(src/app)
 

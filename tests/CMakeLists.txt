@@ -39,3 +39,7 @@ breathcam_test(surface_tests
 breathcam_test(breath_tests
   SOURCES breath/breath_analysis_test.cpp
   LIBS breathcam::breath breathcam::sim)
+
+breathcam_test(report_tests
+  SOURCES report/report_test.cpp
+  LIBS breathcam::report nlohmann_json::nlohmann_json)

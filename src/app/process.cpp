@@ -11,11 +11,14 @@
 #include <sstream>
 
 #include "app/commands.h"
+#include "breath/breath_analysis.h"
 #include "io/camera_file.h"
 #include "io/error.h"
 #include "io/frame_source.h"
 #include "io/session.h"
 #include "io/volume_csv.h"
+#include "report/report_json.h"
+#include "report/volume_plot.h"
 #include "surface/ply.h"
 #include "surface/threads.h"
 #include "volume/auto_roi.h"
@@ -254,9 +257,37 @@ void run(const ProcessArgs& a) {
     std::printf("ROI seen: %.0f %% of its cells on average; ", 100 * c.coverage_sum / curve.size());
   std::printf("method %s: processed in %.1f s (%.2f ms a sample)\n", a.method.c_str(), el,
               1000 * el / curve.size());
+  // Breath analysis and the report.
+  const BreathSummary breaths = analyse_breaths(curve);
+  ReportContext rc;
+  rc.session = a.session;
+  rc.method = a.method;
+  rc.cameras_used = c.cameras_used;
+  rc.duration_s = span;
+  rc.volume_rate_hz = span > 0 ? (curve.size() - 1) / span : 0.0;
+  rc.warnings = c.warnings;
+  const fs::path out(a.out);
+  write_report_json((out / "report.json").string(), rc, breaths);
+  write_volume_plot_svg((out / "volume.svg").string(), curve, breaths,
+                        fs::path(a.session).filename().string() + " — " + a.method);
+  auto show = [](const char* name, const std::optional<double>& v, const std::optional<double>& sd,
+                 const char* unit, const char* f) {
+    if (!v) return std::printf("%-3s n/a\n", name), void();
+    std::printf("%-3s ", name);
+    std::printf(f, *v);
+    std::printf(" ± ");
+    std::printf(f, *sd);
+    std::printf(" %s\n", unit);
+  };
+  std::printf("%zu breaths (noise %.2f mL rms a sample)\n", breaths.breaths.size(),
+              breaths.noise_ml);
+  show("RR", breaths.rr_bpm, breaths.rr_sd_bpm, "/min", "%.2f");
+  show("Vt", breaths.vt_ml, breaths.vt_sd_ml, "mL", "%.2f");
+  show("IT", breaths.it_s, breaths.it_sd_s, "s", "%.3f");
   for (const auto& w : c.warnings) std::printf("warning: %s\n", w.c_str());
-  std::printf("wrote %s and roi.json (reuse with --roi %s)\n",
-              (fs::path(a.out) / "volume.csv").string().c_str(), roi_flag(roi).c_str());
+  for (const auto& w : breaths.warnings) std::printf("warning: %s\n", w.c_str());
+  std::printf("wrote %s: volume.csv, report.json, volume.svg, roi.json (reuse with --roi %s)\n",
+              out.string().c_str(), roi_flag(roi).c_str());
 }
 
 }  // namespace
@@ -267,7 +298,9 @@ void add_process_command(CLI::App& app) {
       "process", "Turn a session's depth frames into the torso volume-time curve");
   cmd->add_option("session", args->session, "Session directory")->required();
   cmd->add_option("--rig", args->rig, "Rig file from `breathcam calibrate`")->required();
-  cmd->add_option("-o,--out", args->out, "Output folder (volume.csv)")->required();
+  cmd->add_option("-o,--out", args->out,
+                  "Output folder (volume.csv, report.json, volume.svg, roi.json)")
+      ->required();
   cmd->add_option("--method", args->method, "Volume method")
       ->capture_default_str()
       ->check(CLI::IsMember({"heightfield", "poisson"}));

@@ -33,6 +33,7 @@ check calibrate-no-ir 1 "no IR or colour images" -- "$bin" calibrate "$dir/sim/e
 check process-auto-roi-too-short 1 "too few frames" -- "$bin" process "$dir/sim/exp14" --rig "$dir/rig.json" -o "$dir/out"
 check process 0 "volume samples" -- "$bin" process "$dir/sim/exp14" --rig "$dir/rig.json" --roi 0.06,-0.255,-0.02,0.36,-0.045,0.14 -o "$dir/out"
 [ "$(head -1 "$dir/out/volume.csv")" = "t_s,volume_ml" ] && echo "ok   volume-csv" || { echo "FAIL volume-csv"; fail=1; }
+grep -q '"format": "breathcam-report"' "$dir/out/report.json" && grep -q "<svg" "$dir/out/volume.svg" && echo "ok   report-and-plot" || { echo "FAIL report-and-plot"; fail=1; }
 check process-poisson 0 "method poisson" -- "$bin" process "$dir/sim/exp14" --rig "$dir/rig.json" --method poisson --roi 0.06,-0.255,-0.02,0.36,-0.045,0.14 --save-frame 1 -o "$dir/outp"
 [ -s "$dir/outp/frame_000001_cloud.ply" ] && [ -s "$dir/outp/frame_000001_mesh.ply" ] && echo "ok   save-frame-ply" || { echo "FAIL save-frame-ply"; fail=1; }
 check process-poisson-roi-outside 1 "only 0 points inside the ROI" -- "$bin" process "$dir/sim/exp14" --rig "$dir/rig.json" --method poisson --roi 3,3,0,3.3,3.2,0.1 -o "$dir/outp2"

@@ -1,0 +1,49 @@
+#include "report/report_json.h"
+
+#include <nlohmann/json.hpp>
+
+#include "io/text_file.h"
+
+namespace breathcam {
+
+namespace {
+nlohmann::ordered_json maybe(const std::optional<double>& v) {
+  return v ? nlohmann::ordered_json(*v) : nlohmann::ordered_json(nullptr);
+}
+}  // namespace
+
+std::string report_json(const ReportContext& c, const BreathSummary& b) {
+  nlohmann::ordered_json j;
+  j["format"] = "breathcam-report";
+  j["version"] = 1;
+  j["session"] = c.session;
+  j["method"] = c.method;
+  j["cameras_used"] = c.cameras_used;
+  j["duration_s"] = c.duration_s;
+  j["volume_rate_hz"] = c.volume_rate_hz;
+  j["rr_bpm"] = maybe(b.rr_bpm);
+  j["rr_sd_bpm"] = maybe(b.rr_sd_bpm);
+  j["vt_ml"] = maybe(b.vt_ml);
+  j["vt_sd_ml"] = maybe(b.vt_sd_ml);
+  j["it_s"] = maybe(b.it_s);
+  j["it_sd_s"] = maybe(b.it_sd_s);
+  j["breaths"] = nlohmann::ordered_json::array();
+  for (const BreathEvent& e : b.breaths)
+    j["breaths"].push_back({{"t_start_s", e.t_start_s},
+                            {"t_peak_s", e.t_peak_s},
+                            {"t_end_s", e.t_end_s},
+                            {"insp_ml", e.insp_ml},
+                            {"exp_ml", e.exp_ml},
+                            {"vt_ml", e.vt_ml},
+                            {"it_s", e.it_s}});
+  std::vector<std::string> warnings = c.warnings;
+  warnings.insert(warnings.end(), b.warnings.begin(), b.warnings.end());
+  j["warnings"] = warnings;
+  return j.dump(1) + "\n";
+}
+
+void write_report_json(const std::string& path, const ReportContext& c, const BreathSummary& b) {
+  write_text_file(path, report_json(c, b));
+}
+
+}  // namespace breathcam

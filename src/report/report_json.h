@@ -1,0 +1,26 @@
+#pragma once
+/// report.json (spec §5): what `process` measured, for people and scripts.
+#include <string>
+#include <vector>
+
+#include "breath/breath_analysis.h"
+
+namespace breathcam {
+
+/// What the report says besides the breath analysis.
+struct ReportContext {
+  std::string session;  ///< path as given
+  std::string method;   ///< "heightfield" or "poisson"
+  std::vector<std::string> cameras_used;
+  double duration_s = 0;
+  double volume_rate_hz = 0;
+  std::vector<std::string> warnings;  ///< the volume stage's; the analysis adds its own
+};
+
+/// The report as JSON text; unmeasurable quantities are null.
+std::string report_json(const ReportContext& context, const BreathSummary& breaths);
+/// Writes it atomically.
+void write_report_json(const std::string& path, const ReportContext& context,
+                       const BreathSummary& breaths);
+
+}  // namespace breathcam

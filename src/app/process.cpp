@@ -1,29 +1,13 @@
-// breathcam process: depth frames → torso volume-time curve (volume.csv).
-#include <chrono>
-#include <cstdlib>
-#include <deque>
-#include <future>
-#include <thread>
-
-#include <unistd.h>
+// breathcam process: a session's depth frames → torso volume-time curve,
+// breath analysis, report.json and a plot.
 #include <cstdio>
 #include <filesystem>
-#include <sstream>
 
 #include "app/commands.h"
-#include "breath/breath_analysis.h"
+#include "app/pipeline.h"
 #include "io/camera_file.h"
 #include "io/error.h"
-#include "io/frame_source.h"
 #include "io/session.h"
-#include "io/volume_csv.h"
-#include "report/report_json.h"
-#include "report/volume_plot.h"
-#include "surface/ply.h"
-#include "surface/threads.h"
-#include "volume/auto_roi.h"
-#include "volume/heightfield_volume.h"
-#include "volume/poisson_volume.h"
 
 namespace fs = std::filesystem;
 
@@ -33,191 +17,25 @@ namespace {
 
 struct ProcessArgs {
   std::string session, rig, out;
-  std::string method = "heightfield";
   std::vector<double> roi;
-  double cell_mm = 3.0;
-  bool no_mattress = false;
-  double min_coverage = 0.5;
-  int64_t save_frame = -1;
-  double max_step_mm = 20;
-  int jobs = 0;
-  PoissonVolumeOptions poisson;
+  PipelineOptions pipeline;
 };
-
-struct Curve {
-  std::vector<VolumeSample> samples;
-  std::vector<std::string> warnings;
-  std::vector<std::string> cameras_used;
-  double coverage_sum = 0;  // heightfield only
-  int64_t dropped = 0;
-};
-
-void save_frame(const fs::path& out, int64_t n, const PointCloud& cloud, const TriangleMesh& mesh) {
-  char stem[64];
-  std::snprintf(stem, sizeof stem, "frame_%06lld", static_cast<long long>(n));
-  const fs::path c = out / (std::string(stem) + "_cloud.ply"),
-                 m = out / (std::string(stem) + "_mesh.ply");
-  fs::create_directories(out);
-  write_ply(c.string(), cloud);
-  write_ply(m.string(), mesh);
-  std::fprintf(stderr, "\nprocess: sample %lld: wrote %s (%zu points) and %s (%zu triangles)\n",
-               static_cast<long long>(n), c.string().c_str(), cloud.size(), m.string().c_str(),
-               mesh.triangles.size());
-}
-
-// Progress on stderr at most once a second; ETA once the rate is known.
-class Progress {
- public:
-  explicit Progress(int64_t total) : total_(total), t0_(std::chrono::steady_clock::now()) {}
-  void update(int64_t frames, size_t samples, bool force = false) {
-    // One line rewritten in place on a terminal; a line a second in a log.
-    static const bool tty = isatty(fileno(stderr));
-    const auto now = std::chrono::steady_clock::now();
-    if (!force && now - last_ < std::chrono::seconds(1)) return;
-    last_ = now;
-    const double el = std::chrono::duration<double>(now - t0_).count();
-    std::fprintf(stderr, "%sprocess: %lld/%lld frames, %zu samples, %.0f s", tty ? "\r\33[K" : "",
-                 static_cast<long long>(frames), static_cast<long long>(total_), samples, el);
-    if (total_ > 0 && frames > 0 && frames < total_)
-      std::fprintf(stderr, " (about %.0f s to go)", el * (total_ - frames) / frames);
-    if (!tty) std::fprintf(stderr, "\n");
-  }
-
- private:
-  int64_t total_;
-  std::chrono::steady_clock::time_point t0_, last_{};
-};
-
-Curve run_heightfield(FrameSource& source, const Rig& rig, const Roi& roi, const ProcessArgs& a,
-                      const fs::path& out) {
-  HeightfieldOptions ho;
-  ho.cell_m = a.cell_mm / 1000;
-  ho.mattress_reference = !a.no_mattress;
-  HeightfieldVolume hv(source.cameras(), rig, roi, ho);
-  Curve c;
-  int64_t index = 0;
-  hv.set_observer([&](const VolumeSample& s, const HeightGrid& grid, double coverage) {
-    if (index++ == a.save_frame)
-      save_frame(out, a.save_frame, height_grid_points(grid), height_grid_mesh(grid));
-    if (coverage < a.min_coverage) {
-      ++c.dropped;
-      return;
-    }
-    c.coverage_sum += coverage;
-    c.samples.push_back(s);
-  });
-  Progress progress(source.size_hint());
-  int64_t frames = 0;
-  while (auto f = source.next()) {
-    hv.push(*f);  // samples arrive through the observer
-    progress.update(++frames, c.samples.size());
-  }
-  hv.finish();
-  progress.update(frames, c.samples.size(), true);
-  if (c.dropped > 0)
-    c.warnings.push_back(std::to_string(c.dropped) + " samples dropped: cameras saw less than " +
-                         std::to_string(static_cast<int>(a.min_coverage * 100)) + " % of the ROI");
-  c.warnings.insert(c.warnings.begin(), hv.warnings().begin(), hv.warnings().end());
-  c.cameras_used = hv.cameras_used();
-  return c;
-}
-
-// Frame sets are reconstructed on `jobs` threads, results kept in order.
-Curve run_poisson(FrameSource& source, const Rig& rig, const Roi& roi, const ProcessArgs& a,
-                  const fs::path& out) {
-  PoissonVolumeOptions po = a.poisson;
-  po.mattress_reference = !a.no_mattress;
-  po.points.max_step_m = a.max_step_mm / 1000;
-  const PoissonVolume pv(source.cameras(), rig, roi, po);
-  std::vector<std::string> names;
-  for (const auto& c : source.cameras()) names.push_back(c.name);
-  FrameSync sync(static_cast<int>(names.size()), names, po.max_gap_s);
-  const int jobs = a.jobs > 0 ? a.jobs : std::max(1u, std::thread::hardware_concurrency());
-  Curve c;
-  std::deque<std::pair<int64_t, std::future<PoissonSample>>> running;
-  int64_t next_index = 0;
-  std::string first_error;
-  auto collect = [&] {
-    auto [n, fut] = std::move(running.front());
-    running.pop_front();
-    try {
-      PoissonSample r = fut.get();
-      if (std::getenv("BREATHCAM_POISSON_TIMINGS"))
-        std::fprintf(stderr,
-                     "sample %lld: %d points; points %.3f s, outliers %.3f, normals %.3f, poisson "
-                     "%.3f, closing %.3f\n",
-                     static_cast<long long>(n), r.points_in, r.seconds.points, r.seconds.outliers,
-                     r.seconds.normals, r.seconds.poisson, r.seconds.closing);
-      if (n == a.save_frame) save_frame(out, n, r.cloud, r.mesh);
-      c.samples.push_back(r.sample);
-    } catch (const Error& e) {
-      ++c.dropped;
-      if (first_error.empty()) first_error = e.what();
-    }
-  };
-  auto submit = [&](FrameSet set) {
-    while (static_cast<int>(running.size()) >= jobs) collect();
-    running.emplace_back(next_index++,
-                         std::async(std::launch::async, [&pv, jobs, set = std::move(set)] {
-                           // Parallel over samples: Open3D's own loops get the cores left.
-                           set_surface_threads_for_this_thread(jobs > 1 ? 1 : 0);
-                           return pv.compute(set);
-                         }));
-  };
-  Progress progress(source.size_hint());
-  int64_t frames = 0;
-  while (auto f = source.next()) {
-    for (auto& set : sync.push(std::make_shared<const Frame>(std::move(*f))))
-      submit(std::move(set));
-    progress.update(++frames, c.samples.size());
-  }
-  for (auto& set : sync.finish()) submit(std::move(set));
-  while (!running.empty()) collect();
-  progress.update(frames, c.samples.size(), true);
-  c.warnings = sync.warnings();
-  if (c.dropped > 0)
-    c.warnings.push_back(std::to_string(c.dropped) +
-                         " samples dropped, the first because: " + first_error);
-  c.cameras_used = sync.cameras_used();
-  return c;
-}
-
-std::string roi_flag(const Roi& r) {
-  char buf[160];
-  std::snprintf(buf, sizeof buf, "%.3f,%.3f,%.3f,%.3f,%.3f,%.3f", r.min.x(), r.min.y(), r.min.z(),
-                r.max.x(), r.max.y(), r.max.z());
-  return buf;
-}
 
 void run(const ProcessArgs& a) {
-  const auto t_start = std::chrono::steady_clock::now();
   const Session session = open_session(a.session);
   const Rig rig = read_rig(a.rig);
-  Roi roi;
+  std::optional<Roi> roi;
   std::string roi_from;
   if (!a.roi.empty()) {
     if (a.roi.size() != 6)
       throw Error("--roi: give six numbers xmin,ymin,zmin,xmax,ymax,zmax (metres, world frame)");
-    roi.min = {a.roi[0], a.roi[1], a.roi[2]};
-    roi.max = {a.roi[3], a.roi[4], a.roi[5]};
-    if (!(roi.min.array() < roi.max.array()).all())
+    roi = Roi{{a.roi[0], a.roi[1], a.roi[2]}, {a.roi[3], a.roi[4], a.roi[5]}};
+    if (!(roi->min.array() < roi->max.array()).all())
       throw Error("--roi: min must be below max on every axis");
     roi_from = "--roi";
   } else if (session.roi) {
     roi = *session.roi;
     roi_from = "session.json";
-  } else {
-    std::fprintf(stderr,
-                 "process: no ROI given: looking for the breathing torso in the first %.0f s…\n",
-                 AutoRoiOptions{}.seconds);
-    SessionSourceOptions so;
-    so.load_ir = false;
-    auto src = open_session_source(session, so);
-    const AutoRoi found = find_breathing_roi(*src, rig);
-    roi = found.roi;
-    roi_from = "automatic: " + std::to_string(found.moving_cells) +
-               " cm² moving with the breathing in " +
-               std::to_string(static_cast<int>(found.seconds_used)) + " s";
   }
   for (const auto& [name, cam] : rig.cameras) {
     bool in_session = false;
@@ -226,68 +44,20 @@ void run(const ProcessArgs& a) {
       std::fprintf(stderr, "process: warning: rig camera %s is not in the session; ignored\n",
                    name.c_str());
   }
-  std::printf("roi (%s): %s  (x %.3f…%.3f, y %.3f…%.3f, z %.3f…%.3f m)\n", roi_from.c_str(),
-              roi_flag(roi).c_str(), roi.min.x(), roi.max.x(), roi.min.y(), roi.max.y(),
-              roi.min.z(), roi.max.z());
-
-  SessionSourceOptions so;
-  so.load_ir = false;
-  auto source = open_session_source(session, so);
-  const Curve c = a.method == "poisson" ? run_poisson(*source, rig, roi, a, a.out)
-                                        : run_heightfield(*source, rig, roi, a, a.out);
-  if (isatty(fileno(stderr))) std::fprintf(stderr, "\n");
-  const std::vector<VolumeSample>& curve = c.samples;
-  const double el =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-  if (curve.empty())
-    throw Error(
-        a.session + ": no volume sample: the ROI " + roi_flag(roi) +
-        " is empty, outside every camera's view, or the depth frames hold no measurements there" +
-        (c.warnings.empty() ? std::string() : " (" + c.warnings.back() + ")"));
-
-  fs::create_directories(a.out);
-  write_volume_csv((fs::path(a.out) / "volume.csv").string(), curve);
-  write_roi((fs::path(a.out) / "roi.json").string(), roi);
-  const double span = curve.back().t_s - curve.front().t_s;
-  std::printf("%zu volume samples over %.1f s (%.1f Hz), cameras used: ", curve.size(), span,
-              span > 0 ? (curve.size() - 1) / span : 0.0);
-  for (const auto& name : c.cameras_used) std::printf("%s ", name.c_str());
-  std::printf("\n");
-  if (a.method == "heightfield")
-    std::printf("ROI seen: %.0f %% of its cells on average; ", 100 * c.coverage_sum / curve.size());
-  std::printf("method %s: processed in %.1f s (%.2f ms a sample)\n", a.method.c_str(), el,
-              1000 * el / curve.size());
-  // Breath analysis and the report.
-  const BreathSummary breaths = analyse_breaths(curve);
-  ReportContext rc;
-  rc.session = a.session;
-  rc.method = a.method;
-  rc.cameras_used = c.cameras_used;
-  rc.duration_s = span;
-  rc.volume_rate_hz = span > 0 ? (curve.size() - 1) / span : 0.0;
-  rc.warnings = c.warnings;
-  const fs::path out(a.out);
-  write_report_json((out / "report.json").string(), rc, breaths);
-  write_volume_plot_svg((out / "volume.svg").string(), curve, breaths,
-                        fs::path(a.session).filename().string() + " — " + a.method);
-  auto show = [](const char* name, const std::optional<double>& v, const std::optional<double>& sd,
-                 const char* unit, const char* f) {
-    if (!v) return std::printf("%-3s n/a\n", name), void();
-    std::printf("%-3s ", name);
-    std::printf(f, *v);
-    std::printf(" ± ");
-    std::printf(f, *sd);
-    std::printf(" %s\n", unit);
+  auto make_source = [&session] {
+    SessionSourceOptions so;
+    so.load_ir = false;
+    return open_session_source(session, so);
   };
-  std::printf("%zu breaths (noise %.2f mL rms a sample)\n", breaths.breaths.size(),
-              breaths.noise_ml);
-  show("RR", breaths.rr_bpm, breaths.rr_sd_bpm, "/min", "%.2f");
-  show("Vt", breaths.vt_ml, breaths.vt_sd_ml, "mL", "%.2f");
-  show("IT", breaths.it_s, breaths.it_sd_s, "s", "%.3f");
-  for (const auto& w : c.warnings) std::printf("warning: %s\n", w.c_str());
-  for (const auto& w : breaths.warnings) std::printf("warning: %s\n", w.c_str());
+  PipelineResult r = run_pipeline(make_source, rig, roi, a.pipeline, a.session, a.out);
+  if (!roi_from.empty()) r.roi_from = roi_from;
+  std::printf("roi (%s): %s  (x %.3f…%.3f, y %.3f…%.3f, z %.3f…%.3f m)\n", r.roi_from.c_str(),
+              roi_flag(r.roi).c_str(), r.roi.min.x(), r.roi.max.x(), r.roi.min.y(), r.roi.max.y(),
+              r.roi.min.z(), r.roi.max.z());
+  write_pipeline_outputs(a.out, a.session, a.pipeline, r);
+  print_pipeline_summary(a.pipeline, r);
   std::printf("wrote %s: volume.csv, report.json, volume.svg, roi.json (reuse with --roi %s)\n",
-              out.string().c_str(), roi_flag(roi).c_str());
+              a.out.c_str(), roi_flag(r.roi).c_str());
 }
 
 }  // namespace
@@ -301,53 +71,10 @@ void add_process_command(CLI::App& app) {
   cmd->add_option("-o,--out", args->out,
                   "Output folder (volume.csv, report.json, volume.svg, roi.json)")
       ->required();
-  cmd->add_option("--method", args->method, "Volume method")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"heightfield", "poisson"}));
-  cmd->add_option("--save-frame", args->save_frame,
-                  "Also write sample N's (0-based) fused point cloud and surface mesh as PLY");
-  cmd->add_option("--jobs", args->jobs,
-                  "poisson: samples reconstructed in parallel (0: one a core)")
-      ->capture_default_str();
-  PoissonVolumeOptions& po = args->poisson;
-  cmd->add_option("--sor-neighbours", po.outliers.neighbours, "poisson: outlier removal k")
-      ->capture_default_str();
-  cmd->add_option("--sor-std-ratio", po.outliers.std_ratio,
-                  "poisson: outlier removal threshold, in standard deviations")
-      ->capture_default_str();
-  cmd->add_option("--normal-neighbours", po.normals.neighbours, "poisson: normal plane fit k")
-      ->capture_default_str();
-  cmd->add_option("--orient-neighbours", po.normals.orient_neighbours,
-                  "poisson: k of the minimum-spanning-tree orientation graph")
-      ->capture_default_str();
-  cmd->add_option("--poisson-depth", po.poisson.depth, "poisson: octree depth")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 12));
-  cmd->add_option("--poisson-scale", po.poisson.scale,
-                  "poisson: reconstruction cube / bounding cube")
-      ->capture_default_str();
-  cmd->add_option("--trim-spacings", po.poisson.trim_spacings,
-                  "poisson: drop mesh vertices farther than this many point spacings from the data")
-      ->capture_default_str();
-  cmd->add_option("--density-quantile", po.poisson.density_quantile,
-                  "poisson: also drop vertices below this quantile of Poisson density")
-      ->capture_default_str()
-      ->check(CLI::Range(0.0, 0.99));
-  cmd->add_option("--max-step-mm", args->max_step_mm,
-                  "poisson: drop pixels at depth steps larger than this (flying pixels)")
-      ->capture_default_str();
   cmd->add_option("--roi", args->roi,
                   "Region of interest, world metres: xmin,ymin,zmin,xmax,ymax,zmax")
       ->delimiter(',');
-  cmd->add_option("--cell-mm", args->cell_mm, "heightfield: grid cell, mm")
-      ->capture_default_str()
-      ->check(CLI::Range(0.5, 20.0));
-  cmd->add_flag("--no-mattress-reference", args->no_mattress,
-                "heightfield: do not cancel the cameras' common depth shifts with the mattress");
-  cmd->add_option("--min-coverage", args->min_coverage,
-                  "Drop samples where cameras saw less of the ROI than this")
-      ->capture_default_str()
-      ->check(CLI::Range(0.0, 1.0));
+  add_pipeline_flags(cmd, args->pipeline);
   cmd->callback([args] { run(*args); });
 }
 

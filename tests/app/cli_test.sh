@@ -42,6 +42,12 @@ check process-roi-outside 1 "outside every camera" -- "$bin" process "$dir/sim/e
 "$bin" simulate --preset paper-table1 --experiments 14 --duration 0.1 --cameras 1 --out "$dir/one" >/dev/null 2>&1
 "$bin" calibrate "$dir/one/calib" --board "$dir/one/board.json" -o "$dir/rig1.json" >/dev/null 2>&1
 check process-rig-missing-camera 1 "rig has no camera \"cam1\"" -- "$bin" process "$dir/sim/exp14" --rig "$dir/rig1.json" --roi 0.06,-0.255,-0.02,0.36,-0.045,0.14 -o "$dir/out3"
+# validate: calibrates from sim/calib, processes each session with a reference.json; a
+# broken reference is a failed row, not a stop.
+cp -r "$dir/sim/exp14" "$dir/sim/exp99" && printf '{"vt_ml": 10, "rr_bpm": 50}' > "$dir/sim/exp99/reference.json"
+check validate 0 "RMSD" -- "$bin" validate "$dir/sim" -o "$dir/val"
+grep -q "exp99.*it_s" "$dir/val/validation.csv" && grep -q '"format": "breathcam-validation"' "$dir/val/validation.json" && echo "ok   validate-files" || { echo "FAIL validate-files"; fail=1; }
+rm -r "$dir/sim/exp99"
 check out-exists 1 "pass --force" -- "$bin" simulate --preset paper-table1 --experiments 14 --duration 0.2 --out "$dir/sim"
 check unknown-preset 1 "unknown preset" -- "$bin" simulate --preset nope --out "$dir/x"
 check bad-flag nonzero "not in range" -- "$bin" simulate --preset paper-table1 --out "$dir/y" --cameras 0

@@ -1,0 +1,318 @@
+// The processing pipeline shared by process, validate and demo.
+#include <chrono>
+#include <cstdlib>
+#include <deque>
+#include <future>
+#include <thread>
+
+#include <unistd.h>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include "app/pipeline.h"
+#include "breath/breath_analysis.h"
+#include "io/camera_file.h"
+#include "io/error.h"
+#include "io/frame_source.h"
+#include "io/session.h"
+#include "io/volume_csv.h"
+#include "report/report_json.h"
+#include "report/volume_plot.h"
+#include "surface/ply.h"
+#include "surface/threads.h"
+#include "volume/auto_roi.h"
+#include "volume/heightfield_volume.h"
+#include "volume/poisson_volume.h"
+
+namespace fs = std::filesystem;
+
+namespace breathcam::app {
+
+namespace {
+
+struct Curve {
+  std::vector<VolumeSample> samples;
+  std::vector<std::string> warnings;
+  std::vector<std::string> cameras_used;
+  double coverage_sum = 0;  // heightfield only
+  int64_t dropped = 0;
+};
+
+void save_frame(const fs::path& out, int64_t n, const PointCloud& cloud, const TriangleMesh& mesh) {
+  char stem[64];
+  std::snprintf(stem, sizeof stem, "frame_%06lld", static_cast<long long>(n));
+  const fs::path c = out / (std::string(stem) + "_cloud.ply"),
+                 m = out / (std::string(stem) + "_mesh.ply");
+  fs::create_directories(out);
+  write_ply(c.string(), cloud);
+  write_ply(m.string(), mesh);
+  std::fprintf(stderr, "\nprocess: sample %lld: wrote %s (%zu points) and %s (%zu triangles)\n",
+               static_cast<long long>(n), c.string().c_str(), cloud.size(), m.string().c_str(),
+               mesh.triangles.size());
+}
+
+// Progress on stderr at most once a second; ETA once the rate is known.
+class Progress {
+ public:
+  explicit Progress(int64_t total) : total_(total), t0_(std::chrono::steady_clock::now()) {}
+  void update(int64_t frames, size_t samples, bool force = false) {
+    // One line rewritten in place on a terminal; a line a second in a log.
+    static const bool tty = isatty(fileno(stderr));
+    const auto now = std::chrono::steady_clock::now();
+    if (!force && now - last_ < std::chrono::seconds(1)) return;
+    last_ = now;
+    const double el = std::chrono::duration<double>(now - t0_).count();
+    std::fprintf(stderr, "%sprocess: %lld/%lld frames, %zu samples, %.0f s", tty ? "\r\33[K" : "",
+                 static_cast<long long>(frames), static_cast<long long>(total_), samples, el);
+    if (total_ > 0 && frames > 0 && frames < total_)
+      std::fprintf(stderr, " (about %.0f s to go)", el * (total_ - frames) / frames);
+    if (!tty) std::fprintf(stderr, "\n");
+  }
+
+ private:
+  int64_t total_;
+  std::chrono::steady_clock::time_point t0_, last_{};
+};
+
+Curve run_heightfield(FrameSource& source, const Rig& rig, const Roi& roi, const PipelineOptions& a,
+                      const fs::path& out) {
+  HeightfieldOptions ho;
+  ho.cell_m = a.cell_mm / 1000;
+  ho.mattress_reference = !a.no_mattress;
+  HeightfieldVolume hv(source.cameras(), rig, roi, ho);
+  Curve c;
+  int64_t index = 0;
+  hv.set_observer([&](const VolumeSample& s, const HeightGrid& grid, double coverage) {
+    if (index++ == a.save_frame)
+      save_frame(out, a.save_frame, height_grid_points(grid), height_grid_mesh(grid));
+    if (coverage < a.min_coverage) {
+      ++c.dropped;
+      return;
+    }
+    c.coverage_sum += coverage;
+    c.samples.push_back(s);
+  });
+  Progress progress(source.size_hint());
+  int64_t frames = 0;
+  while (auto f = source.next()) {
+    hv.push(*f);  // samples arrive through the observer
+    progress.update(++frames, c.samples.size());
+  }
+  hv.finish();
+  progress.update(frames, c.samples.size(), true);
+  if (c.dropped > 0)
+    c.warnings.push_back(std::to_string(c.dropped) + " samples dropped: cameras saw less than " +
+                         std::to_string(static_cast<int>(a.min_coverage * 100)) + " % of the ROI");
+  c.warnings.insert(c.warnings.begin(), hv.warnings().begin(), hv.warnings().end());
+  c.cameras_used = hv.cameras_used();
+  return c;
+}
+
+// Frame sets are reconstructed on `jobs` threads, results kept in order.
+Curve run_poisson(FrameSource& source, const Rig& rig, const Roi& roi, const PipelineOptions& a,
+                  const fs::path& out) {
+  PoissonVolumeOptions po = a.poisson;
+  po.mattress_reference = !a.no_mattress;
+  po.points.max_step_m = a.max_step_mm / 1000;
+  const PoissonVolume pv(source.cameras(), rig, roi, po);
+  std::vector<std::string> names;
+  for (const auto& c : source.cameras()) names.push_back(c.name);
+  FrameSync sync(static_cast<int>(names.size()), names, po.max_gap_s);
+  const int jobs = a.jobs > 0 ? a.jobs : std::max(1u, std::thread::hardware_concurrency());
+  Curve c;
+  std::deque<std::pair<int64_t, std::future<PoissonSample>>> running;
+  int64_t next_index = 0;
+  std::string first_error;
+  auto collect = [&] {
+    auto [n, fut] = std::move(running.front());
+    running.pop_front();
+    try {
+      PoissonSample r = fut.get();
+      if (std::getenv("BREATHCAM_POISSON_TIMINGS"))
+        std::fprintf(stderr,
+                     "sample %lld: %d points; points %.3f s, outliers %.3f, normals %.3f, poisson "
+                     "%.3f, closing %.3f\n",
+                     static_cast<long long>(n), r.points_in, r.seconds.points, r.seconds.outliers,
+                     r.seconds.normals, r.seconds.poisson, r.seconds.closing);
+      if (n == a.save_frame) save_frame(out, n, r.cloud, r.mesh);
+      c.samples.push_back(r.sample);
+    } catch (const Error& e) {
+      ++c.dropped;
+      if (first_error.empty()) first_error = e.what();
+    }
+  };
+  auto submit = [&](FrameSet set) {
+    while (static_cast<int>(running.size()) >= jobs) collect();
+    running.emplace_back(next_index++,
+                         std::async(std::launch::async, [&pv, jobs, set = std::move(set)] {
+                           // Parallel over samples: Open3D's own loops get the cores left.
+                           set_surface_threads_for_this_thread(jobs > 1 ? 1 : 0);
+                           return pv.compute(set);
+                         }));
+  };
+  Progress progress(source.size_hint());
+  int64_t frames = 0;
+  while (auto f = source.next()) {
+    for (auto& set : sync.push(std::make_shared<const Frame>(std::move(*f))))
+      submit(std::move(set));
+    progress.update(++frames, c.samples.size());
+  }
+  for (auto& set : sync.finish()) submit(std::move(set));
+  while (!running.empty()) collect();
+  progress.update(frames, c.samples.size(), true);
+  c.warnings = sync.warnings();
+  if (c.dropped > 0)
+    c.warnings.push_back(std::to_string(c.dropped) +
+                         " samples dropped, the first because: " + first_error);
+  c.cameras_used = sync.cameras_used();
+  return c;
+}
+
+}  // namespace
+
+std::string roi_flag(const Roi& r) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "%.3f,%.3f,%.3f,%.3f,%.3f,%.3f", r.min.x(), r.min.y(), r.min.z(),
+                r.max.x(), r.max.y(), r.max.z());
+  return buf;
+}
+
+PipelineResult run_pipeline(const SourceFactory& make_source, const Rig& rig,
+                            std::optional<Roi> given_roi, const PipelineOptions& a,
+                            const std::string& label, const std::string& out_dir) {
+  const auto t_start = std::chrono::steady_clock::now();
+  PipelineResult res;
+  if (given_roi) {
+    res.roi = *given_roi;
+  } else {
+    std::fprintf(stderr, "%s: no ROI given: looking for the breathing torso in the first %.0f s…\n",
+                 label.c_str(), AutoRoiOptions{}.seconds);
+    auto src = make_source();
+    const AutoRoi found = find_breathing_roi(*src, rig);
+    res.roi = found.roi;
+    res.roi_from = "automatic: " + std::to_string(found.moving_cells) +
+                   " cm² moving with the breathing in " +
+                   std::to_string(static_cast<int>(found.seconds_used)) + " s";
+  }
+  const Roi& roi = res.roi;
+  auto source = make_source();
+  const Curve c = a.method == "poisson" ? run_poisson(*source, rig, roi, a, out_dir)
+                                        : run_heightfield(*source, rig, roi, a, out_dir);
+  if (isatty(fileno(stderr))) std::fprintf(stderr, "\n");
+  res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  if (c.samples.empty())
+    throw Error(
+        label + ": no volume sample: the ROI " + roi_flag(roi) +
+        " is empty, outside every camera's view, or the depth frames hold no measurements there" +
+        (c.warnings.empty() ? std::string() : " (" + c.warnings.back() + ")"));
+  res.curve = c.samples;
+  res.warnings = c.warnings;
+  res.cameras_used = c.cameras_used;
+  res.coverage = c.coverage_sum / c.samples.size();
+  res.breaths = analyse_breaths(res.curve);
+  return res;
+}
+
+namespace {
+double rate_hz(const std::vector<VolumeSample>& c) {
+  const double span = c.back().t_s - c.front().t_s;
+  return span > 0 ? (c.size() - 1) / span : 0.0;
+}
+}  // namespace
+
+void write_pipeline_outputs(const std::string& out_dir, const std::string& label,
+                            const PipelineOptions& a, const PipelineResult& r) {
+  const fs::path out(out_dir);
+  fs::create_directories(out);
+  write_volume_csv((out / "volume.csv").string(), r.curve);
+  write_roi((out / "roi.json").string(), r.roi);
+  ReportContext rc;
+  rc.session = label;
+  rc.method = a.method;
+  rc.cameras_used = r.cameras_used;
+  rc.duration_s = r.curve.back().t_s - r.curve.front().t_s;
+  rc.volume_rate_hz = rate_hz(r.curve);
+  rc.warnings = r.warnings;
+  write_report_json((out / "report.json").string(), rc, r.breaths);
+  write_volume_plot_svg((out / "volume.svg").string(), r.curve, r.breaths,
+                        fs::path(label).filename().string() + " — " + a.method);
+}
+
+void print_pipeline_summary(const PipelineOptions& a, const PipelineResult& r) {
+  const auto& curve = r.curve;
+  const BreathSummary& breaths = r.breaths;
+  std::printf("%zu volume samples over %.1f s (%.1f Hz), cameras used: ", curve.size(),
+              curve.back().t_s - curve.front().t_s, rate_hz(curve));
+  for (const auto& name : r.cameras_used) std::printf("%s ", name.c_str());
+  std::printf("\n");
+  if (a.method == "heightfield")
+    std::printf("ROI seen: %.0f %% of its cells on average; ", 100 * r.coverage);
+  std::printf("method %s: processed in %.1f s (%.2f ms a sample)\n", a.method.c_str(), r.seconds,
+              1000 * r.seconds / curve.size());
+  auto show = [](const char* name, const std::optional<double>& v, const std::optional<double>& sd,
+                 const char* unit, const char* f) {
+    if (!v) return std::printf("%-3s n/a\n", name), void();
+    std::printf("%-3s ", name);
+    std::printf(f, *v);
+    std::printf(" ± ");
+    std::printf(f, *sd);
+    std::printf(" %s\n", unit);
+  };
+  std::printf("%zu breaths (noise %.2f mL rms a sample)\n", breaths.breaths.size(),
+              breaths.noise_ml);
+  show("RR", breaths.rr_bpm, breaths.rr_sd_bpm, "/min", "%.2f");
+  show("Vt", breaths.vt_ml, breaths.vt_sd_ml, "mL", "%.2f");
+  show("IT", breaths.it_s, breaths.it_sd_s, "s", "%.3f");
+  for (const auto& w : r.warnings) std::printf("warning: %s\n", w.c_str());
+  for (const auto& w : breaths.warnings) std::printf("warning: %s\n", w.c_str());
+}
+
+void add_pipeline_flags(CLI::App* cmd, PipelineOptions& o, bool with_method) {
+  if (with_method)
+    cmd->add_option("--method", o.method, "Volume method")
+        ->capture_default_str()
+        ->check(CLI::IsMember({"heightfield", "poisson"}));
+  cmd->add_option("--save-frame", o.save_frame,
+                  "Also write sample N's (0-based) fused point cloud and surface mesh as PLY");
+  cmd->add_option("--jobs", o.jobs, "poisson: samples reconstructed in parallel (0: one a core)")
+      ->capture_default_str();
+  PoissonVolumeOptions& po = o.poisson;
+  cmd->add_option("--sor-neighbours", po.outliers.neighbours, "poisson: outlier removal k")
+      ->capture_default_str();
+  cmd->add_option("--sor-std-ratio", po.outliers.std_ratio,
+                  "poisson: outlier removal threshold, in standard deviations")
+      ->capture_default_str();
+  cmd->add_option("--normal-neighbours", po.normals.neighbours, "poisson: normal plane fit k")
+      ->capture_default_str();
+  cmd->add_option("--orient-neighbours", po.normals.orient_neighbours,
+                  "poisson: k of the minimum-spanning-tree orientation graph")
+      ->capture_default_str();
+  cmd->add_option("--poisson-depth", po.poisson.depth, "poisson: octree depth")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 12));
+  cmd->add_option("--poisson-scale", po.poisson.scale,
+                  "poisson: reconstruction cube / bounding cube")
+      ->capture_default_str();
+  cmd->add_option("--trim-spacings", po.poisson.trim_spacings,
+                  "poisson: drop mesh vertices farther than this many point spacings from the data")
+      ->capture_default_str();
+  cmd->add_option("--density-quantile", po.poisson.density_quantile,
+                  "poisson: also drop vertices below this quantile of Poisson density")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 0.99));
+  cmd->add_option("--max-step-mm", o.max_step_mm,
+                  "poisson: drop pixels at depth steps larger than this (flying pixels)")
+      ->capture_default_str();
+  cmd->add_option("--cell-mm", o.cell_mm, "heightfield: grid cell, mm")
+      ->capture_default_str()
+      ->check(CLI::Range(0.5, 20.0));
+  cmd->add_flag("--no-mattress-reference", o.no_mattress,
+                "heightfield: do not cancel the cameras' common depth shifts with the mattress");
+  cmd->add_option("--min-coverage", o.min_coverage,
+                  "Drop samples where cameras saw less of the ROI than this")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
+}
+
+}  // namespace breathcam::app

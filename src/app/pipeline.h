@@ -1,0 +1,58 @@
+#pragma once
+// The processing pipeline shared by process, validate and demo: frames →
+// volume curve (heightfield or poisson) → breath analysis → outputs.
+#include <CLI/CLI.hpp>
+
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "breath/breath_analysis.h"
+#include "io/frame_source.h"
+#include "io/types.h"
+#include "volume/poisson_volume.h"
+
+namespace breathcam::app {
+
+struct PipelineOptions {
+  std::string method = "heightfield";
+  double cell_mm = 3.0;
+  bool no_mattress = false;
+  double min_coverage = 0.5;
+  int64_t save_frame = -1;
+  double max_step_mm = 20;
+  int jobs = 0;
+  PoissonVolumeOptions poisson;
+};
+
+struct PipelineResult {
+  Roi roi;
+  std::string roi_from;
+  std::vector<VolumeSample> curve;
+  std::vector<std::string> warnings;  ///< the volume stage's
+  std::vector<std::string> cameras_used;
+  double coverage = 0;  ///< heightfield: mean share of the ROI seen
+  double seconds = 0;   ///< processing time
+  BreathSummary breaths;
+};
+
+/// Makes a fresh source of the recording's frames (called again for the
+/// automatic ROI's look at the first seconds).
+using SourceFactory = std::function<std::unique_ptr<FrameSource>()>;
+
+/// roi: std::nullopt → found automatically. `out_dir` receives --save-frame files.
+/// Throws Error when no volume sample could be computed.
+PipelineResult run_pipeline(const SourceFactory& make_source, const Rig& rig,
+                            std::optional<Roi> roi, const PipelineOptions& options,
+                            const std::string& label, const std::string& out_dir);
+/// volume.csv, report.json, volume.svg, roi.json.
+void write_pipeline_outputs(const std::string& out_dir, const std::string& label,
+                            const PipelineOptions& options, const PipelineResult& result);
+void print_pipeline_summary(const PipelineOptions& options, const PipelineResult& result);
+std::string roi_flag(const Roi& roi);
+/// --method and the methods' flags, shared by the commands that process.
+void add_pipeline_flags(CLI::App* cmd, PipelineOptions& o, bool with_method = true);
+
+}  // namespace breathcam::app

@@ -1,0 +1,292 @@
+// breathcam validate DIR: calibrate (when DIR has calib/ and board.json),
+// process every session with a reference.json, and compare with the reference
+// and with the paper's own Table 2.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "app/commands.h"
+#include "app/paper_table2.h"
+#include "app/pipeline.h"
+#include "calib/calibrate.h"
+#include "io/board_file.h"
+#include "io/camera_file.h"
+#include "io/error.h"
+#include "io/session.h"
+#include "io/text_file.h"
+
+namespace fs = std::filesystem;
+
+namespace breathcam::app {
+
+namespace {
+
+struct ValidateArgs {
+  std::string dir, out, rig;
+  std::string method = "heightfield";
+  std::string methods;
+  PipelineOptions pipeline;
+};
+
+struct Row {
+  std::string name;
+  std::optional<Reference> reference;
+  std::optional<PaperRow> paper;
+  std::optional<BreathSummary> result;  // empty: failed
+  std::string error;
+};
+
+Rig calibrate_dir(const std::string& dir, const std::string& out) {
+  const Board board = read_board((fs::path(dir) / "board.json").string());
+  const Session session = open_session((fs::path(dir) / "calib").string());
+  SessionSourceOptions so;
+  so.load_ir = true;
+  so.load_color = true;
+  auto source = open_session_source(session, so);
+  std::fprintf(stderr, "validate: calibrating from %s/calib…\n", dir.c_str());
+  const CalibrationResult r = calibrate(*source, board, {});
+  write_rig(out, r.rig);
+  for (const CameraCalibration& c : r.cameras)
+    std::printf("calibrated %s: %d corners, residual %.2f mm\n", c.name.c_str(), c.corners,
+                c.residual_mm);
+  return r.rig;
+}
+
+std::string pm(const std::optional<double>& v, const std::optional<double>& sd, const char* f) {
+  if (!v) return "n/a";
+  char a[40], b[40];
+  std::snprintf(a, sizeof a, f, *v);
+  std::snprintf(b, sizeof b, f, sd ? *sd : 0.0);
+  return std::string(a) + " ± " + b;
+}
+
+std::string num(const char* f, double v) {
+  char a[40];
+  std::snprintf(a, sizeof a, f, v);
+  return a;
+}
+
+// RMSD over the rows where both are present.
+struct Rmsd {
+  double vt = 0, rr = 0, it = 0;
+  int n_vt = 0, n_rr = 0, n_it = 0;
+  double worst_vt = 0;
+  void add(double ref_vt, double ref_rr, double ref_it, const std::optional<double>& vt,
+           const std::optional<double>& rr, const std::optional<double>& it) {
+    if (vt) vt_add(*vt - ref_vt);
+    if (rr) this->rr += (*rr - ref_rr) * (*rr - ref_rr), ++n_rr;
+    if (it) this->it += (*it - ref_it) * (*it - ref_it), ++n_it;
+  }
+  void vt_add(double e) {
+    vt += e * e, ++n_vt;
+    if (std::abs(e) > std::abs(worst_vt)) worst_vt = e;
+  }
+  std::optional<double> get(double s, int n) const {
+    return n ? std::optional<double>(std::sqrt(s / n)) : std::nullopt;
+  }
+};
+
+void print_table(const std::string& method, const std::vector<Row>& rows, Rmsd& ours, Rmsd& paper) {
+  std::printf(
+      "\n%s — Vt (mL), RR (/min), IT (s): reference | breathcam mean ± SD | paper's Table 2\n",
+      method.c_str());
+  std::printf("%-8s | %6s %17s %17s | %5s %15s %15s | %5s %15s %15s\n", "session", "Vt",
+              "breathcam", "paper", "RR", "breathcam", "paper", "IT", "breathcam", "paper");
+  for (const Row& r : rows) {
+    if (!r.reference) continue;
+    const Reference& ref = *r.reference;
+    std::string bv = "FAILED", br = "", bi = "";
+    if (r.result) {
+      bv = pm(r.result->vt_ml, r.result->vt_sd_ml, "%.2f");
+      br = pm(r.result->rr_bpm, r.result->rr_sd_bpm, "%.2f");
+      bi = pm(r.result->it_s, r.result->it_sd_s, "%.3f");
+      ours.add(ref.vt_ml, ref.rr_bpm, ref.it_s, r.result->vt_ml, r.result->rr_bpm, r.result->it_s);
+    }
+    std::string pv = "", pr = "", pi = "";
+    if (r.paper) {
+      pv = pm(r.paper->paper_vt_ml, r.paper->paper_vt_sd_ml, "%.2f");
+      pr = pm(r.paper->paper_rr_bpm, r.paper->paper_rr_sd_bpm, "%.2f");
+      pi = pm(r.paper->paper_it_s, r.paper->paper_it_sd_s, "%.3f");
+      paper.add(ref.vt_ml, ref.rr_bpm, ref.it_s, r.paper->paper_vt_ml, r.paper->paper_rr_bpm,
+                r.paper->paper_it_s);
+    }
+    std::printf("%-8s | %6.1f %17s %17s | %5.1f %15s %15s | %5.2f %15s %15s\n", r.name.c_str(),
+                ref.vt_ml, bv.c_str(), pv.c_str(), ref.rr_bpm, br.c_str(), pr.c_str(), ref.it_s,
+                bi.c_str(), pi.c_str());
+    if (!r.result) std::printf("         | %s\n", r.error.c_str());
+  }
+  auto cell = [](const std::optional<double>& v, const char* f) {
+    return v ? num(f, *v) : std::string("n/a");
+  };
+  std::printf("%-8s | %6s %17s %17s | %5s %15s %15s | %5s %15s %15s\n", "RMSD", "",
+              cell(ours.get(ours.vt, ours.n_vt), "%.2f").c_str(),
+              cell(paper.get(paper.vt, paper.n_vt), "%.2f").c_str(), "",
+              cell(ours.get(ours.rr, ours.n_rr), "%.2f").c_str(),
+              cell(paper.get(paper.rr, paper.n_rr), "%.2f").c_str(), "",
+              cell(ours.get(ours.it, ours.n_it), "%.3f").c_str(),
+              cell(paper.get(paper.it, paper.n_it), "%.3f").c_str());
+  std::printf("%-8s | %6s %17s %17s |\n", "worst", "", num("%+.2f", ours.worst_vt).c_str(),
+              paper.n_vt ? num("%+.2f", paper.worst_vt).c_str() : "");
+}
+
+void run(const ValidateArgs& a) {
+  const fs::path dir(a.dir);
+  if (!fs::is_directory(dir)) throw Error(a.dir + ": not a folder");
+  const fs::path out = a.out.empty() ? dir / "validation" : fs::path(a.out);
+  fs::create_directories(out);
+  Rig rig;
+  if (!a.rig.empty()) {
+    rig = read_rig(a.rig);
+  } else if (fs::exists(dir / "calib" / "session.json") && fs::exists(dir / "board.json")) {
+    rig = calibrate_dir(a.dir, (out / "rig.json").string());
+  } else {
+    throw Error(a.dir + ": no calib/ session with board.json to calibrate from; give --rig");
+  }
+  std::vector<std::string> methods = {a.method};
+  if (a.methods == "all") methods = {"heightfield", "poisson"};
+
+  std::vector<fs::path> sessions;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.is_directory() && fs::exists(e.path() / "reference.json")) sessions.push_back(e.path());
+  std::sort(sessions.begin(), sessions.end());
+  if (sessions.empty()) throw Error(a.dir + ": no session with a reference.json");
+
+  nlohmann::ordered_json vj;
+  vj["format"] = "breathcam-validation";
+  vj["version"] = 1;
+  vj["dir"] = a.dir;
+  vj["methods"] = methods;
+  vj["sessions"] = nlohmann::ordered_json::array();
+  std::string csv =
+      "session,method,ref_vt_ml,ref_rr_bpm,ref_it_s,vt_ml,vt_sd_ml,rr_bpm,rr_sd_bpm,it_s,it_sd_s,"
+      "breaths,paper_vt_ml,paper_rr_bpm,paper_it_s,error\n";
+  auto opt = [](const std::optional<double>& v) {
+    return v ? nlohmann::ordered_json(*v) : nlohmann::ordered_json(nullptr);
+  };
+  auto csvnum = [](const std::optional<double>& v) { return v ? num("%.6g", *v) : std::string(); };
+  nlohmann::ordered_json rmsd_json;
+  for (const std::string& method : methods) {
+    PipelineOptions po = a.pipeline;
+    po.method = method;
+    std::vector<Row> rows;
+    for (size_t k = 0; k < sessions.size(); ++k) {
+      Row row;
+      row.name = sessions[k].filename().string();
+      std::fprintf(stderr, "validate: %s %zu/%zu: %s\n", method.c_str(), k + 1, sessions.size(),
+                   row.name.c_str());
+      try {
+        const Session s = open_session(sessions[k].string());
+        row.reference = s.reference;
+        if (row.reference) row.paper = paper_row_for(row.name, *row.reference);
+        auto make_source = [&s] {
+          SessionSourceOptions so;
+          so.load_ir = false;
+          return open_session_source(s, so);
+        };
+        const fs::path sout = out / method / row.name;
+        const PipelineResult r =
+            run_pipeline(make_source, rig, s.roi, po, sessions[k].string(), sout.string());
+        write_pipeline_outputs(sout.string(), sessions[k].string(), po, r);
+        row.result = r.breaths;
+      } catch (const std::exception& e) {
+        row.error = e.what();
+        if (!row.reference) {  // the reference itself is bad: read it for the message
+          try {
+            read_reference((sessions[k] / "reference.json").string());
+          } catch (const std::exception& re) {
+            row.error = re.what();
+          }
+        }
+        std::fprintf(stderr, "validate: %s failed: %s\n", row.name.c_str(), row.error.c_str());
+      }
+      rows.push_back(row);
+    }
+    Rmsd ours, paper;
+    print_table(method, rows, ours, paper);
+    rmsd_json[method] = {{"vt_ml", opt(ours.get(ours.vt, ours.n_vt))},
+                         {"rr_bpm", opt(ours.get(ours.rr, ours.n_rr))},
+                         {"it_s", opt(ours.get(ours.it, ours.n_it))},
+                         {"worst_vt_error_ml", ours.n_vt ? nlohmann::ordered_json(ours.worst_vt)
+                                                         : nlohmann::ordered_json(nullptr)}};
+    rmsd_json["paper"] = {{"vt_ml", opt(paper.get(paper.vt, paper.n_vt))},
+                          {"rr_bpm", opt(paper.get(paper.rr, paper.n_rr))},
+                          {"it_s", opt(paper.get(paper.it, paper.n_it))}};
+    for (const Row& r : rows) {
+      nlohmann::ordered_json j;
+      j["session"] = r.name;
+      j["method"] = method;
+      if (r.reference)
+        j["reference"] = {{"vt_ml", r.reference->vt_ml},
+                          {"rr_bpm", r.reference->rr_bpm},
+                          {"it_s", r.reference->it_s}};
+      else
+        j["reference"] = nullptr;
+      if (r.result) {
+        j["result"] = {
+            {"vt_ml", opt(r.result->vt_ml)},       {"vt_sd_ml", opt(r.result->vt_sd_ml)},
+            {"rr_bpm", opt(r.result->rr_bpm)},     {"rr_sd_bpm", opt(r.result->rr_sd_bpm)},
+            {"it_s", opt(r.result->it_s)},         {"it_sd_s", opt(r.result->it_sd_s)},
+            {"breaths", r.result->breaths.size()}, {"warnings", r.result->warnings}};
+        j["error"] = nullptr;
+      } else {
+        j["result"] = nullptr;
+        j["error"] = r.error;
+      }
+      if (r.paper)
+        j["paper"] = {{"vt_ml", r.paper->paper_vt_ml},   {"vt_sd_ml", r.paper->paper_vt_sd_ml},
+                      {"rr_bpm", r.paper->paper_rr_bpm}, {"rr_sd_bpm", r.paper->paper_rr_sd_bpm},
+                      {"it_s", r.paper->paper_it_s},     {"it_sd_s", r.paper->paper_it_sd_s}};
+      vj["sessions"].push_back(j);
+      std::string err = r.error;
+      std::replace(err.begin(), err.end(), ',', ';');
+      std::replace(err.begin(), err.end(), '\n', ' ');
+      csv +=
+          r.name + "," + method + "," +
+          (r.reference ? num("%.6g", r.reference->vt_ml) + "," + num("%.6g", r.reference->rr_bpm) +
+                             "," + num("%.6g", r.reference->it_s)
+                       : std::string(",,")) +
+          "," +
+          (r.result ? csvnum(r.result->vt_ml) + "," + csvnum(r.result->vt_sd_ml) + "," +
+                          csvnum(r.result->rr_bpm) + "," + csvnum(r.result->rr_sd_bpm) + "," +
+                          csvnum(r.result->it_s) + "," + csvnum(r.result->it_sd_s) + "," +
+                          std::to_string(r.result->breaths.size())
+                    : std::string(",,,,,,")) +
+          "," +
+          (r.paper ? num("%.6g", r.paper->paper_vt_ml) + "," + num("%.6g", r.paper->paper_rr_bpm) +
+                         "," + num("%.6g", r.paper->paper_it_s)
+                   : std::string(",,")) +
+          "," + err + "\n";
+    }
+  }
+  vj["rmsd"] = rmsd_json;
+  write_text_file((out / "validation.json").string(), vj.dump(1) + "\n");
+  write_text_file((out / "validation.csv").string(), csv);
+  std::printf("\nwrote %s and validation.csv; per-session outputs under %s/<method>/\n",
+              (out / "validation.json").string().c_str(), out.string().c_str());
+}
+
+}  // namespace
+
+void add_validate_command(CLI::App& app) {
+  auto args = std::make_shared<ValidateArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "validate",
+      "Calibrate and process every session of DIR with a reference.json; compare with the "
+      "reference and the paper's Table 2");
+  cmd->add_option("dir", args->dir, "Folder of sessions (as written by `breathcam simulate`)")
+      ->required();
+  cmd->add_option("-o,--out", args->out, "Output folder (default DIR/validation)");
+  cmd->add_option("--rig", args->rig, "Use this rig instead of calibrating from DIR/calib");
+  cmd->add_option("--method", args->method, "Volume method")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"heightfield", "poisson"}));
+  cmd->add_option("--methods", args->methods, "all: every method, one table each")
+      ->check(CLI::IsMember({"all"}));
+  add_pipeline_flags(cmd, args->pipeline, false);
+  cmd->callback([args] { run(*args); });
+}
+
+}  // namespace breathcam::app

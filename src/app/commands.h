@@ -9,5 +9,6 @@ void add_inspect_command(CLI::App& app);
 void add_calibrate_command(CLI::App& app);
 void add_process_command(CLI::App& app);
 void add_validate_command(CLI::App& app);
+void add_demo_command(CLI::App& app);
 
 }  // namespace breathcam::app

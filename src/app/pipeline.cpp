@@ -55,10 +55,12 @@ void save_frame(const fs::path& out, int64_t n, const PointCloud& cloud, const T
 // Progress on stderr at most once a second; ETA once the rate is known.
 class Progress {
  public:
-  explicit Progress(int64_t total) : total_(total), t0_(std::chrono::steady_clock::now()) {}
+  Progress(int64_t total, bool enabled)
+      : total_(total), enabled_(enabled), t0_(std::chrono::steady_clock::now()) {}
   void update(int64_t frames, size_t samples, bool force = false) {
     // One line rewritten in place on a terminal; a line a second in a log.
     static const bool tty = isatty(fileno(stderr));
+    if (!enabled_) return;
     const auto now = std::chrono::steady_clock::now();
     if (!force && now - last_ < std::chrono::seconds(1)) return;
     last_ = now;
@@ -72,6 +74,7 @@ class Progress {
 
  private:
   int64_t total_;
+  bool enabled_;
   std::chrono::steady_clock::time_point t0_, last_{};
 };
 
@@ -93,7 +96,7 @@ Curve run_heightfield(FrameSource& source, const Rig& rig, const Roi& roi, const
     c.coverage_sum += coverage;
     c.samples.push_back(s);
   });
-  Progress progress(source.size_hint());
+  Progress progress(source.size_hint(), a.progress);
   int64_t frames = 0;
   while (auto f = source.next()) {
     hv.push(*f);  // samples arrive through the observer
@@ -151,7 +154,7 @@ Curve run_poisson(FrameSource& source, const Rig& rig, const Roi& roi, const Pip
                            return pv.compute(set);
                          }));
   };
-  Progress progress(source.size_hint());
+  Progress progress(source.size_hint(), a.progress);
   int64_t frames = 0;
   while (auto f = source.next()) {
     for (auto& set : sync.push(std::make_shared<const Frame>(std::move(*f))))
@@ -186,8 +189,10 @@ PipelineResult run_pipeline(const SourceFactory& make_source, const Rig& rig,
   if (given_roi) {
     res.roi = *given_roi;
   } else {
-    std::fprintf(stderr, "%s: no ROI given: looking for the breathing torso in the first %.0f s…\n",
-                 label.c_str(), AutoRoiOptions{}.seconds);
+    if (a.progress)
+      std::fprintf(stderr,
+                   "%s: no ROI given: looking for the breathing torso in the first %.0f s…\n",
+                   label.c_str(), AutoRoiOptions{}.seconds);
     auto src = make_source();
     const AutoRoi found = find_breathing_roi(*src, rig);
     res.roi = found.roi;
@@ -199,7 +204,7 @@ PipelineResult run_pipeline(const SourceFactory& make_source, const Rig& rig,
   auto source = make_source();
   const Curve c = a.method == "poisson" ? run_poisson(*source, rig, roi, a, out_dir)
                                         : run_heightfield(*source, rig, roi, a, out_dir);
-  if (isatty(fileno(stderr))) std::fprintf(stderr, "\n");
+  if (a.progress && isatty(fileno(stderr))) std::fprintf(stderr, "\n");
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   if (c.samples.empty())
     throw Error(

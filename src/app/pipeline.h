@@ -25,6 +25,7 @@ struct PipelineOptions {
   double max_step_mm = 20;
   int jobs = 0;
   PoissonVolumeOptions poisson;
+  bool progress = true;  ///< progress lines on stderr
 };
 
 struct PipelineResult {

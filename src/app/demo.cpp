@@ -28,8 +28,8 @@ struct DemoArgs {
   uint64_t seed = 1;
   std::string out = "breathcam-demo";
   int threads = 0;
-  double poisson_seconds = 8;
-  std::vector<int> poisson_experiments = {7, 14};  // 30 and 50 /min: several breaths in 8 s
+  double poisson_seconds = 6;
+  std::vector<int> poisson_experiments = {7, 14};  // 30 and 50 /min: several breaths in 6 s
 };
 
 double since(std::chrono::steady_clock::time_point t0) {

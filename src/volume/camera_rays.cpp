@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "io/error.h"
 #include "io/pinhole.h"
 
 namespace breathcam::detail {
@@ -48,6 +49,23 @@ PixelBox project_box(const CameraParameters& cam, const Roi& b, double margin) {
   box.u1 = std::clamp(box.u1, 0, K.width - 1);
   box.v1 = std::clamp(box.v1, 0, K.height - 1);
   return box;
+}
+
+std::vector<CameraParameters> rig_cameras(const std::vector<CameraInfo>& cameras, const Rig& rig) {
+  std::vector<CameraParameters> out;
+  for (const CameraInfo& c : cameras) {
+    auto it = rig.cameras.find(c.name);
+    if (it == rig.cameras.end())
+      throw Error("rig has no camera \"" + c.name +
+                  "\" of the session; calibrate with this session's cameras");
+    const Intrinsics& a = it->second.intrinsics;
+    if (a.width != c.intrinsics.width || a.height != c.intrinsics.height)
+      throw Error(c.name + ": the rig's intrinsics are " + std::to_string(a.width) + "×" +
+                  std::to_string(a.height) + " but the session's frames are " +
+                  std::to_string(c.intrinsics.width) + "×" + std::to_string(c.intrinsics.height));
+    out.push_back(it->second);
+  }
+  return out;
 }
 
 }  // namespace breathcam::detail

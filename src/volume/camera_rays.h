@@ -5,6 +5,7 @@
 
 #include <vector>
 
+#include "io/frame_source.h"
 #include "io/types.h"
 
 namespace breathcam::detail {
@@ -27,5 +28,9 @@ struct PixelBox {
   int u0 = 0, v0 = 0, u1 = -1, v1 = -1;
 };
 PixelBox project_box(const CameraParameters& camera, const Roi& box, double margin_m);
+
+/// The rig's parameters of each of a source's cameras, in the source's order.
+/// Throws Error when the rig lacks one of them or its image size differs.
+std::vector<CameraParameters> rig_cameras(const std::vector<CameraInfo>& cameras, const Rig& rig);
 
 }  // namespace breathcam::detail

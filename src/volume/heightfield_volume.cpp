@@ -25,19 +25,10 @@ HeightfieldVolume::HeightfieldVolume(std::vector<CameraInfo> cameras, const Rig&
     : cameras_(std::move(cameras)), roi_(roi), o_(options), streams_(cameras_.size()) {
   if (cameras_.empty()) throw Error("heightfield: no cameras");
   if (!(roi.min.array() < roi.max.array()).all()) throw Error("heightfield: the ROI is empty");
-  for (const CameraInfo& c : cameras_) {
-    auto it = rig.cameras.find(c.name);
-    if (it == rig.cameras.end())
-      throw Error("rig has no camera \"" + c.name +
-                  "\" of the session; calibrate with this session's cameras");
-    const Intrinsics& a = it->second.intrinsics;
-    if (a.width != c.intrinsics.width || a.height != c.intrinsics.height)
-      throw Error(c.name + ": the rig's intrinsics are " + std::to_string(a.width) + "×" +
-                  std::to_string(a.height) + " but the session's frames are " +
-                  std::to_string(c.intrinsics.width) + "×" + std::to_string(c.intrinsics.height));
-    params_.push_back(it->second);
-    rays_.push_back(detail::camera_rays(it->second));
-    grid_box_.push_back(detail::project_box(it->second, roi, 0.01));
+  params_ = detail::rig_cameras(cameras_, rig);
+  for (const CameraParameters& p : params_) {
+    rays_.push_back(detail::camera_rays(p));
+    grid_box_.push_back(detail::project_box(p, roi, 0.01));
     mattress_px_.push_back(detail::mattress_pixels(rays_.back(), roi, o_.mattress));
   }
   fused_ = HeightGrid::covering(roi, o_.cell_m);

@@ -13,20 +13,9 @@ PoissonVolume::PoissonVolume(const std::vector<CameraInfo>& cameras, const Rig& 
     : roi_(roi), o_(options) {
   if (cameras.empty()) throw Error("poisson: no cameras");
   if (!(roi.min.array() < roi.max.array()).all()) throw Error("poisson: the ROI is empty");
-  for (const CameraInfo& c : cameras) {
-    auto it = rig.cameras.find(c.name);
-    if (it == rig.cameras.end())
-      throw Error("rig has no camera \"" + c.name +
-                  "\" of the session; calibrate with this session's cameras");
-    const Intrinsics& a = it->second.intrinsics;
-    if (a.width != c.intrinsics.width || a.height != c.intrinsics.height)
-      throw Error(c.name + ": the rig's intrinsics are " + std::to_string(a.width) + "×" +
-                  std::to_string(a.height) + " but the session's frames are " +
-                  std::to_string(c.intrinsics.width) + "×" + std::to_string(c.intrinsics.height));
-    params_.push_back(it->second);
-    mattress_px_.push_back(
-        detail::mattress_pixels(detail::camera_rays(it->second), roi, o_.mattress));
-  }
+  params_ = detail::rig_cameras(cameras, rig);
+  for (const CameraParameters& p : params_)
+    mattress_px_.push_back(detail::mattress_pixels(detail::camera_rays(p), roi, o_.mattress));
 }
 
 namespace {

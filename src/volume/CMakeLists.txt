@@ -6,6 +6,7 @@ add_library(breathcam_volume
   auto_roi.cpp
   mesh_volume.cpp
   frame_sync.cpp
+  stream_clock.cpp
   poisson_volume.cpp)
 add_library(breathcam::volume ALIAS breathcam_volume)
 target_include_directories(breathcam_volume PUBLIC ${PROJECT_SOURCE_DIR}/src)

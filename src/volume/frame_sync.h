@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "io/types.h"
+#include "volume/stream_clock.h"
 
 namespace breathcam {
 
@@ -26,26 +27,17 @@ class FrameSync {
   FrameSync(int cameras, std::vector<std::string> names, double max_gap_s = 0.5);
   std::vector<FrameSet> push(std::shared_ptr<const Frame> frame);
   std::vector<FrameSet> finish();
-  const std::vector<std::string>& warnings() const { return warnings_; }
-  std::vector<std::string> cameras_used() const;
+  const std::vector<std::string>& warnings() const { return clock_.warnings(); }
+  std::vector<std::string> cameras_used() const { return clock_.cameras_used(); }
 
  private:
-  struct Stream {
-    std::deque<std::shared_ptr<const Frame>> frames;
-    double last_t = -1e300;
-    int64_t frames_used = 0;
-    bool stopped = false;
-  };
-  bool ready(double t) const;
+  using Stream = std::deque<std::shared_ptr<const Frame>>;
   FrameSet make(const std::shared_ptr<const Frame>& ref) const;
 
-  std::vector<std::string> names_;
   double max_gap_s_;
   std::vector<Stream> streams_;
   std::deque<std::shared_ptr<const Frame>> pending_;
-  int reference_ = -1;
-  double now_ = -1e300;
-  std::vector<std::string> warnings_;
+  detail::StreamClock clock_;
 };
 
 }  // namespace breathcam

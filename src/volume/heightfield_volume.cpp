@@ -11,6 +11,12 @@ namespace breathcam {
 namespace {
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 
+std::vector<std::string> camera_names(const std::vector<CameraInfo>& cameras) {
+  std::vector<std::string> names;
+  for (const CameraInfo& c : cameras) names.push_back(c.name);
+  return names;
+}
+
 }  // namespace
 
 double grid_volume_ml(const HeightGrid& g) {
@@ -22,7 +28,11 @@ double grid_volume_ml(const HeightGrid& g) {
 
 HeightfieldVolume::HeightfieldVolume(std::vector<CameraInfo> cameras, const Rig& rig,
                                      const Roi& roi, HeightfieldOptions options)
-    : cameras_(std::move(cameras)), roi_(roi), o_(options), streams_(cameras_.size()) {
+    : cameras_(std::move(cameras)),
+      roi_(roi),
+      o_(options),
+      streams_(cameras_.size()),
+      clock_(camera_names(cameras_), options.max_gap_s) {
   if (cameras_.empty()) throw Error("heightfield: no cameras");
   if (!(roi.min.array() < roi.max.array()).all()) throw Error("heightfield: the ROI is empty");
   params_ = detail::rig_cameras(cameras_, rig);
@@ -34,24 +44,10 @@ HeightfieldVolume::HeightfieldVolume(std::vector<CameraInfo> cameras, const Rig&
   fused_ = HeightGrid::covering(roi, o_.cell_m);
 }
 
-std::vector<std::string> HeightfieldVolume::cameras_used() const {
-  std::vector<std::string> out;
-  for (size_t c = 0; c < streams_.size(); ++c)
-    if (streams_[c].frames_used > 0) out.push_back(cameras_[c].name);
-  return out;
-}
-
 std::vector<VolumeSample> HeightfieldVolume::push(const Frame& f) {
   if (f.camera < 0 || f.camera >= static_cast<int>(streams_.size()))
     throw Error("heightfield: frame of unknown camera " + std::to_string(f.camera));
-  Stream& s = streams_[f.camera];
-  if (f.t_s <= s.last_t) return {};  // duplicated or out-of-order frame: ignored
-  now_ = std::max(now_, f.t_s);
-  if (s.stopped) {
-    s.stopped = false;
-    warnings_.push_back(cameras_[f.camera].name + " resumed at t = " + std::to_string(f.t_s) +
-                        " s");
-  }
+  if (!clock_.accept(f.camera, f.t_s)) return {};  // duplicated or out-of-order frame: ignored
   Timed timed{f.t_s, HeightGrid::covering(roi_, o_.cell_m)};
   DepthCorrection corr;
   if (o_.mattress_reference) {
@@ -61,24 +57,11 @@ std::vector<VolumeSample> HeightfieldVolume::push(const Frame& f) {
   }
   detail::depth_to_height_grid(f.depth, rays_[f.camera], grid_box_[f.camera], roi_, corr,
                                o_.max_step_m, timed.grid);
-  s.frames.push_back(std::move(timed));
-  s.last_t = f.t_s;
-  ++s.frames_used;
-
-  // Cameras silent for too long are left out.
-  for (size_t c = 0; c < streams_.size(); ++c) {
-    Stream& o = streams_[c];
-    if (!o.stopped && o.frames_used > 0 && now_ - o.last_t > o_.max_gap_s) {
-      o.stopped = true;
-      warnings_.push_back(cameras_[c].name + " stopped sending frames at t = " +
-                          std::to_string(o.last_t) + " s; carrying on with the others");
-    }
-  }
-  if (reference_ < 0 || streams_[reference_].stopped) reference_ = f.camera;
-  if (f.camera == reference_) pending_.push_back(f.t_s);
+  streams_[f.camera].push_back(std::move(timed));
+  if (clock_.is_reference(f.camera)) pending_.push_back(f.t_s);
 
   std::vector<VolumeSample> out;
-  while (!pending_.empty() && ready(pending_.front())) {
+  while (!pending_.empty() && clock_.ready(pending_.front())) {
     out.push_back(compute(pending_.front()));
     pending_.pop_front();
   }
@@ -93,40 +76,29 @@ std::vector<VolumeSample> HeightfieldVolume::finish() {
   return out;
 }
 
-bool HeightfieldVolume::ready(double t) const {
-  for (const Stream& s : streams_) {
-    if (s.stopped) continue;
-    if (s.frames_used == 0) {
-      if (now_ - t > o_.max_gap_s) continue;  // a camera that never sends is not waited for
-      return false;
-    }
-    if (s.last_t < t) return false;
-  }
-  return true;
-}
-
 void HeightfieldVolume::drop_old(double t) {
   // Keep, for each camera, the last frame at or before t and everything after.
   for (Stream& s : streams_)
-    while (s.frames.size() >= 2 && s.frames[1].t <= t) s.frames.pop_front();
+    while (s.size() >= 2 && s[1].t <= t) s.pop_front();
 }
 
 VolumeSample HeightfieldVolume::compute(double t) {
   drop_old(t);
   fused_.clear();
   std::vector<double> wsum(fused_.h.size(), 0.0), hsum(fused_.h.size(), 0.0);
-  for (const Stream& s : streams_) {
-    if (s.stopped || s.frames.empty()) continue;
+  for (size_t c = 0; c < streams_.size(); ++c) {
+    const Stream& s = streams_[c];
+    if (clock_.stopped(static_cast<int>(c)) || s.empty()) continue;
     // The frames around t (or the nearest one at the ends of the recording).
-    const Timed* a = &s.frames.front();
+    const Timed* a = &s.front();
     const Timed* b = a;
-    for (size_t k = 0; k + 1 < s.frames.size(); ++k)
-      if (s.frames[k].t <= t && s.frames[k + 1].t >= t) {
-        a = &s.frames[k];
-        b = &s.frames[k + 1];
+    for (size_t k = 0; k + 1 < s.size(); ++k)
+      if (s[k].t <= t && s[k + 1].t >= t) {
+        a = &s[k];
+        b = &s[k + 1];
         break;
       }
-    if (t > s.frames.back().t) a = b = &s.frames.back();
+    if (t > s.back().t) a = b = &s.back();
     if (std::abs(b->t - a->t) > 2 * o_.max_gap_s) continue;
     const double f = b->t > a->t ? std::clamp((t - a->t) / (b->t - a->t), 0.0, 1.0) : 0.0;
     for (size_t k = 0; k < fused_.h.size(); ++k) {

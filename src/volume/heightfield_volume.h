@@ -14,6 +14,7 @@
 #include "volume/camera_rays.h"
 #include "volume/height_grid.h"
 #include "volume/mattress_reference.h"
+#include "volume/stream_clock.h"
 
 namespace breathcam {
 
@@ -41,9 +42,9 @@ class HeightfieldVolume {
   /// Flushes what remains at the end of the recording.
   std::vector<VolumeSample> finish();
 
-  const std::vector<std::string>& warnings() const { return warnings_; }
+  const std::vector<std::string>& warnings() const { return clock_.warnings(); }
   /// Cameras that contributed at least one frame.
-  std::vector<std::string> cameras_used() const;
+  std::vector<std::string> cameras_used() const { return clock_.cameras_used(); }
   /// Called for every sample as it is computed, with that sample's fused grid
   /// (holes filled) and the share of the ROI's cells some camera measured
   /// (before hole filling). push() may return several samples at once; only
@@ -61,13 +62,7 @@ class HeightfieldVolume {
     double t;
     HeightGrid grid;
   };
-  struct Stream {
-    std::deque<Timed> frames;
-    double last_t = -1e300;
-    int64_t frames_used = 0;
-    bool stopped = false;
-  };
-  bool ready(double t) const;
+  using Stream = std::deque<Timed>;  // one camera's grids still needed for interpolation
   VolumeSample compute(double t);
   void drop_old(double t);
 
@@ -80,12 +75,10 @@ class HeightfieldVolume {
   HeightfieldOptions o_;
   std::vector<Stream> streams_;
   std::deque<double> pending_;
-  int reference_ = -1;
-  double now_ = -1e300;
+  detail::StreamClock clock_;
   HeightGrid fused_;
   double coverage_ = 0;
   SampleObserver observer_;
-  std::vector<std::string> warnings_;
 };
 
 /// Enclosed volume of a fused grid, mL: Σ height × cell area (holes already filled).

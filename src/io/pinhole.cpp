@@ -1,5 +1,8 @@
 #include "io/pinhole.h"
 
+#include <algorithm>
+#include <cmath>
+
 namespace breathcam {
 
 namespace {
@@ -33,6 +36,34 @@ Eigen::Vector2d project(const Intrinsics& in, const Eigen::Vector3d& p) {
     y = d.y();
   }
   return {in.fx * x + in.cx, in.fy * y + in.cy};
+}
+
+double correction_r2(const Intrinsics& K, double u, double v) {
+  const double du = (u - K.cx) / std::max(K.cx, K.width - 1 - K.cx),
+               dv = (v - K.cy) / std::max(K.cy, K.height - 1 - K.cy);
+  return 0.5 * (du * du + dv * dv);
+}
+
+PixelBox project_box(const CameraParameters& cam, const Roi& b, double margin) {
+  const Intrinsics& K = cam.intrinsics;
+  PixelBox box{K.width, K.height, -1, -1};
+  for (int k = 0; k < 8; ++k) {
+    const Eigen::Vector3d w(k & 1 ? b.max.x() + margin : b.min.x() - margin,
+                            k & 2 ? b.max.y() + margin : b.min.y() - margin,
+                            k & 4 ? b.max.z() + margin : b.min.z() - margin);
+    const Eigen::Vector3d c = cam.world_to_camera * w;
+    if (c.z() <= 0.05) return {0, 0, K.width - 1, K.height - 1};
+    const Eigen::Vector2d q = project(K, c);
+    box.u0 = std::min(box.u0, static_cast<int>(std::floor(q.x())) - 1);
+    box.v0 = std::min(box.v0, static_cast<int>(std::floor(q.y())) - 1);
+    box.u1 = std::max(box.u1, static_cast<int>(std::ceil(q.x())) + 1);
+    box.v1 = std::max(box.v1, static_cast<int>(std::ceil(q.y())) + 1);
+  }
+  box.u0 = std::clamp(box.u0, 0, K.width - 1);
+  box.v0 = std::clamp(box.v0, 0, K.height - 1);
+  box.u1 = std::clamp(box.u1, 0, K.width - 1);
+  box.v1 = std::clamp(box.v1, 0, K.height - 1);
+  return box;
 }
 
 }  // namespace breathcam

@@ -13,4 +13,17 @@ Eigen::Vector3d unproject(const Intrinsics& in, double u, double v);
 /// Camera-frame point → pixel (u, v), distortion included. p.z() must be > 0.
 Eigen::Vector2d project(const Intrinsics& in, const Eigen::Vector3d& p);
 
+/// r² of DepthCorrection at pixel (u, v): ((u−cx)/rx)² + ((v−cy)/ry)² halved,
+/// rx and ry the largest distances from the principal point to the image's
+/// edges, so r² = 1 at the image corners.
+double correction_r2(const Intrinsics& in, double u, double v);
+
+/// Pixel box [u0, u1] × [v0, v1] that holds the projection of a world box
+/// (grown by `margin_m`), clipped to the image; the whole image if any corner
+/// lies behind the camera.
+struct PixelBox {
+  int u0 = 0, v0 = 0, u1 = -1, v1 = -1;
+};
+PixelBox project_box(const CameraParameters& camera, const Roi& box, double margin_m);
+
 }  // namespace breathcam

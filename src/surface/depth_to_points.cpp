@@ -16,35 +16,12 @@ PointCloud depth_to_points(const DepthImage& depth, const CameraParameters& came
                 std::to_string(depth.height) + " but the camera is " + std::to_string(K.width) +
                 "×" + std::to_string(K.height));
   const Eigen::Isometry3d cw = camera.world_to_camera.inverse();
-  // Only pixels whose ray can meet the box: the box's projection (whole image if
-  // the box reaches behind the camera).
-  int u0 = K.width, v0 = K.height, u1 = -1, v1 = -1;
-  bool whole = false;
-  for (int k = 0; k < 8 && !whole; ++k) {
-    const Eigen::Vector3d w(k & 1 ? roi.max.x() : roi.min.x(), k & 2 ? roi.max.y() : roi.min.y(),
-                            k & 4 ? roi.max.z() : roi.min.z());
-    const Eigen::Vector3d c = camera.world_to_camera * w;
-    if (c.z() <= 0.05) {
-      whole = true;
-      break;
-    }
-    const Eigen::Vector2d q = project(K, c);
-    u0 = std::min(u0, static_cast<int>(std::floor(q.x())) - 2);
-    v0 = std::min(v0, static_cast<int>(std::floor(q.y())) - 2);
-    u1 = std::max(u1, static_cast<int>(std::ceil(q.x())) + 2);
-    v1 = std::max(v1, static_cast<int>(std::ceil(q.y())) + 2);
-  }
-  if (whole) u0 = 0, v0 = 0, u1 = K.width - 1, v1 = K.height - 1;
-  u0 = std::max(u0, 0), v0 = std::max(v0, 0);
-  u1 = std::min(u1, K.width - 1), v1 = std::min(v1, K.height - 1);
-
-  // The radial coordinate of the correction: r² = 1 at the image corners.
-  const double rx = 1 / std::max(K.cx, K.width - 1 - K.cx),
-               ry = 1 / std::max(K.cy, K.height - 1 - K.cy);
+  // Only pixels whose ray can meet the box.
+  const PixelBox box = project_box(camera, roi, 0.0);
   const int step_mm = static_cast<int>(std::lround(o.max_step_m * 1000));
   PointCloud out;
-  for (int v = v0; v <= v1; ++v)
-    for (int u = u0; u <= u1; ++u) {
+  for (int v = box.v0; v <= box.v1; ++v)
+    for (int u = box.u0; u <= box.u1; ++u) {
       const uint16_t mm = depth.at(u, v);
       if (!mm) continue;
       if (step_mm > 0) {
@@ -58,8 +35,7 @@ PointCloud depth_to_points(const DepthImage& depth, const CameraParameters& came
           }
         if (edge) continue;
       }
-      const double ru = (u - K.cx) * rx, rv = (v - K.cy) * ry;
-      const double z = (mm - corr.offset_mm - corr.radial_mm * 0.5 * (ru * ru + rv * rv)) * 1e-3;
+      const double z = (mm - corr.offset_mm - corr.radial_mm * correction_r2(K, u, v)) * 1e-3;
       const Eigen::Vector3d p = cw * (unproject(K, u, v) * z);
       if ((p.array() >= roi.min.array()).all() && (p.array() <= roi.max.array()).all())
         out.points.push_back(p);

@@ -1,11 +1,12 @@
 #pragma once
-// Internal to volume: per-camera world-frame pixel rays and the pixel box a
-// world box projects to, cached because every frame needs them.
+// Internal to volume: per-camera world-frame pixel rays (cached because every
+// frame needs them), and the rig's parameters of a source's cameras.
 #include <Eigen/Core>
 
 #include <vector>
 
 #include "io/frame_source.h"
+#include "io/pinhole.h"
 #include "io/types.h"
 
 namespace breathcam::detail {
@@ -20,14 +21,6 @@ struct CameraRays {
   int width = 0, height = 0;
 };
 CameraRays camera_rays(const CameraParameters& camera);
-
-/// Pixel box [u0, u1] × [v0, v1] that holds the projection of a world box
-/// (grown by `margin_m`), clipped to the image; the whole image if any corner
-/// lies behind the camera.
-struct PixelBox {
-  int u0 = 0, v0 = 0, u1 = -1, v1 = -1;
-};
-PixelBox project_box(const CameraParameters& camera, const Roi& box, double margin_m);
 
 /// The rig's parameters of each of a source's cameras, in the source's order.
 /// Throws Error when the rig lacks one of them or its image size differs.

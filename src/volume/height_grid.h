@@ -31,9 +31,10 @@ PointCloud height_grid_points(const HeightGrid& grid);
 /// The grid as a surface (two triangles a square of four cells with heights), for viewing.
 TriangleMesh height_grid_mesh(const HeightGrid& grid);
 
+struct PixelBox;  // io/pinhole.h
+
 namespace detail {
 struct CameraRays;
-struct PixelBox;
 /// Triangulates the depth image in the world frame (neighbouring pixels of
 /// `box`, rays precomputed; no triangle across a depth step larger than
 /// `max_step_m`) and draws it onto `grid` seen from above, keeping the topmost

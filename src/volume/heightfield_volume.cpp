@@ -38,7 +38,7 @@ HeightfieldVolume::HeightfieldVolume(std::vector<CameraInfo> cameras, const Rig&
   params_ = detail::rig_cameras(cameras_, rig);
   for (const CameraParameters& p : params_) {
     rays_.push_back(detail::camera_rays(p));
-    grid_box_.push_back(detail::project_box(p, roi, 0.01));
+    grid_box_.push_back(project_box(p, roi, 0.01));
     mattress_px_.push_back(detail::mattress_pixels(rays_.back(), roi, o_.mattress));
   }
   fused_ = HeightGrid::covering(roi, o_.cell_m);

@@ -69,7 +69,7 @@ class HeightfieldVolume {
   std::vector<CameraInfo> cameras_;
   std::vector<CameraParameters> params_;
   std::vector<detail::CameraRays> rays_;
-  std::vector<detail::PixelBox> grid_box_;
+  std::vector<PixelBox> grid_box_;
   std::vector<detail::MattressPixels> mattress_px_;
   Roi roi_;
   HeightfieldOptions o_;

@@ -101,6 +101,7 @@ std::vector<Extremum> alternating_extrema(const std::vector<double>& s, double d
 // An extremum placed between samples: a local fit of the unsmoothed curve.
 struct Refined {
   double t = 0, v = 0;
+  bool ok = false;
 };
 
 // Least squares over samples [c − w, c + w] of two quadratic arms that meet
@@ -157,6 +158,63 @@ Refined refine(const Uniform& u, int c, int w, bool peak) {
   return best;
 }
 
+// An extremum fitted on one fixed window of the raw curve, [l, r]. The model
+// is refine()'s two quadratic arms, the knot scanned over the window. Fixed
+// data for every knot keeps the sums of squares comparable, and the fitted
+// value averages the window instead of picking its most extreme noise (which
+// biases Vt up and, on a flat expiratory tail, moves the trough early).
+// The knot is the extremum: where the rise begins (a trough) or ends (a
+// peak). Where the curve still moves towards the extremum past the knot (a
+// rounded extremum), an arm's vertex is.
+// The fit runs on the recorded samples in [ta, tb], not on the uniform grid:
+// interpolating between jittered timestamps would cut the corners it measures.
+Refined refine_window(const std::vector<VolumeSample>& curve, double ta, double tb, double dt,
+                      bool peak) {
+  const auto first = std::lower_bound(curve.begin(), curve.end(), ta,
+                                      [](const VolumeSample& a, double t) { return a.t_s < t; });
+  std::vector<double> xs, ys;
+  for (auto it = first; it != curve.end() && it->t_s <= tb; ++it)
+    xs.push_back((it->t_s - ta) / dt), ys.push_back(it->volume_ml);
+  const int m = static_cast<int>(xs.size());
+  if (m < 8) return {};
+  const double sign = peak ? 1.0 : -1.0;
+  Eigen::MatrixXd A(m, 5);
+  const Eigen::VectorXd y = Eigen::Map<const Eigen::VectorXd>(ys.data(), m);
+  Eigen::Matrix<double, 5, 1> p;
+  auto fit = [&](double x0) {
+    for (int k = 0; k < m; ++k) {
+      const double x = xs[k] - x0;
+      const double a = std::min(0.0, x), b = std::max(0.0, x);
+      A.row(k) << 1, a, a * a, b, b * b;
+    }
+    p = A.colPivHouseholderQr().solve(y);
+    return (A * p - y).squaredNorm();
+  };
+  double best_x = -1, best_sse = std::numeric_limits<double>::infinity();
+  auto scan = [&](double from, double to, double step) {
+    for (double x0 = from; x0 <= to + 1e-9; x0 += step) {
+      const double sse = fit(x0);
+      if (sse < best_sse) best_sse = sse, best_x = x0;
+    }
+  };
+  // Knots between the third sample from each end, so each arm has three.
+  const double lo = xs[2], hi = xs[m - 3];
+  scan(lo, hi, 1);
+  if (best_x < 0) return {};
+  scan(std::max(lo, best_x - 1), std::min(hi, best_x + 1), 0.1);
+  fit(best_x);
+  double x = best_x, v = p[0];
+  auto vertex = [&](double b, double c, double lo, double hi) {
+    const double xv = -b / (2 * c);
+    if (xv > lo && xv < hi) x = best_x + xv, v = p[0] + b * xv + c * xv * xv;
+  };
+  if (sign * p[3] > 0 && sign * p[4] < 0)
+    vertex(p[3], p[4], 0, xs[m - 1] - best_x);
+  else if (peak && !(p[1] > 0) && p[2] < 0)
+    vertex(p[1], p[2], -best_x, 0);
+  return {ta + x * dt, v, true};
+}
+
 // SD by the paper's equations 5, 8, 10: population SD (divided by N).
 double population_sd(const std::vector<double>& x, double mean) {
   double s = 0;
@@ -181,17 +239,23 @@ BreathSummary analyse_breaths(const std::vector<VolumeSample>& curve, const Brea
   const int hs = std::max(1, static_cast<int>(std::lround(0.5 * o.smooth_s / u.dt)));
   const std::vector<double> s = smooth(u.v, hs);
 
-  // Noise: robust σ from second differences (zero on straight stretches, so
-  // breaths barely enter it): Var(v[i+1] − 2v[i] + v[i−1]) = 6σ² for white noise.
+  // Noise: a robust σ on the recorded samples, each one against the line
+  // through its neighbours (zero on straight stretches, so breaths barely enter
+  // it). For white noise the residual's variance is σ²(1 + a² + b²).
+  std::vector<double> d2;
+  for (size_t i = 1; i + 1 < curve.size(); ++i) {
+    const double span = curve[i + 1].t_s - curve[i - 1].t_s;
+    const double a = (curve[i + 1].t_s - curve[i].t_s) / span, b = 1 - a;
+    const double e = curve[i].volume_ml - a * curve[i - 1].volume_ml - b * curve[i + 1].volume_ml;
+    d2.push_back(std::abs(e) / std::sqrt(1 + a * a + b * b));
+  }
+  r.noise_ml = median(d2) / 0.6745;
+  // … and σ after the detection smoothing: σ times the kernel's L2 norm.
   std::vector<double> kernel(4 * hs + 1, 0.0), delta(4 * hs + 1, 0.0);
   delta[2 * hs] = 1;
   kernel = smooth(delta, hs);
   double w2 = 0;
   for (double w : kernel) w2 += w * w;
-  std::vector<double> d2;
-  for (size_t i = 1; i + 1 < u.v.size(); ++i)
-    d2.push_back(std::abs(u.v[i + 1] - 2 * u.v[i] + u.v[i - 1]));
-  r.noise_ml = median(d2) / 0.6745 / std::sqrt(6.0);
   const double smoothed_sigma = r.noise_ml * std::sqrt(w2);
 
   // Detection: a first pass against the noise, a second against the breaths' own size.
@@ -206,6 +270,15 @@ BreathSummary analyse_breaths(const std::vector<VolumeSample>& curve, const Brea
   const double typical = median(prominences(ext));
   const double delta2 = std::max(delta1, o.min_prominence_fraction * typical);
   if (delta2 > delta1) ext = alternating_extrema(s, delta2);
+
+  // A last trough on a curve still falling at the recording's end is not the
+  // end of that breath: the expiration goes on past the last sample.
+  if (ext.size() >= 2 && !ext.back().peak) {
+    const int n_s = static_cast<int>(s.size()), c = ext.back().i, p = ext[ext.size() - 2].i;
+    const int L = std::max(5, 4 * hs);
+    const double still = std::max(0.05 * (s[p] - s[c]), 3 * smoothed_sigma);
+    if (n_s - 1 - c < L || s[n_s - 1 - L] - s[n_s - 1] > still) ext.pop_back();
+  }
 
   // Refinement window: a share of the median period, at least 2 samples.
   std::vector<double> periods;
@@ -232,6 +305,50 @@ BreathSummary analyse_breaths(const std::vector<VolumeSample>& curve, const Brea
     }
     at[k] = f;
   }
+  // Each extremum again, on a fixed window between its neighbours, set by
+  // levels of the smoothed curve. A trough's window runs from where the
+  // previous expiration is 90 % done to the middle of the rise; a peak's from
+  // the middle of the rise to where the fall is 30 % done (short, because an
+  // expiration falls fastest there and the arms are quadratic).
+  const int n_u = static_cast<int>(u.v.size());
+  for (size_t k = 0; k < ext.size(); ++k) {
+    const int c = ext[k].i;
+    const double here = s[c];
+    const bool pk = ext[k].peak;
+    // Walk from c towards a neighbour until the smoothed curve has moved the
+    // given share of the way to that neighbour's level.
+    auto walk = [&](int step, double share, int fallback) {
+      const size_t nb = step > 0 ? k + 1 : k - 1;
+      if (step < 0 ? k == 0 : k + 1 >= ext.size()) return fallback;
+      const int j = ext[nb].i;
+      const double level = here + share * (s[j] - here);
+      int i = c;
+      while (i != j && (pk ? s[i + step] > level : s[i + step] < level)) i += step;
+      return i + step;
+    };
+    int l, r;
+    if (pk) {
+      l = walk(-1, 0.5, std::max(0, c - w));
+      r = walk(+1, 0.3, std::min(n_u - 1, c + w));
+    } else {
+      // The tail's share: 3 %, or 2 σ of the smoothed noise where that is more.
+      const double tail =
+          k > 0 ? std::max(0.03, 2 * smoothed_sigma / std::max(1e-9, s[ext[k - 1].i] - here))
+                : 0.03;
+      l = walk(-1, std::min(tail, 0.5), std::max(0, c - static_cast<int>(0.3 * period / u.dt)));
+      // The last trough has no rise to stop at: half a period past the point
+      // where the curve reached its baseline.
+      r = walk(+1, 0.5, std::min(n_u - 1, c + static_cast<int>(0.5 * period / u.dt)));
+      l = std::max(l, r - static_cast<int>(period / u.dt));
+    }
+    // At least three samples a side of the first fit's extremum, so the knot
+    // can reach it (the smoothed extremum sits off it, towards the slow side).
+    const int ci = static_cast<int>(std::lround((at[k].t - u.t0) / u.dt));
+    l = std::clamp(std::min({l, c - 3, ci - 3}), 0, n_u - 1);
+    r = std::clamp(std::max({r, c + 3, ci + 3}), 0, n_u - 1);
+    const Refined f = refine_window(curve, u.t(l) - 0.5 * u.dt, u.t(r) + 0.5 * u.dt, u.dt, pk);
+    if (f.ok) at[k] = f;
+  }
   // Extrema within a window of the recording's ends may be cut breaths: not used.
   const double t_first = u.t(w), t_last = u.t(static_cast<double>(u.v.size()) - 1 - w);
   for (size_t k = 1; k + 1 < ext.size(); ++k) {
@@ -250,6 +367,22 @@ BreathSummary analyse_breaths(const std::vector<VolumeSample>& curve, const Brea
     r.breaths.push_back(b);
   }
 
+  if (r.breaths.size() >= 3) {
+    std::vector<double> vts;
+    for (const auto& b : r.breaths) vts.push_back(b.vt_ml);
+    const double limit = o.max_vt_factor * median(vts);
+    std::vector<BreathEvent> kept;
+    for (const auto& b : r.breaths) {
+      if (b.vt_ml <= limit) {
+        kept.push_back(b);
+        continue;
+      }
+      r.warnings.push_back(fmt("motion artefact at t = %.1f s not counted as a breath: %.0f mL",
+                               b.t_peak_s, b.vt_ml) +
+                           fmt(" against a median of %.1f mL", limit / o.max_vt_factor));
+    }
+    r.breaths = std::move(kept);
+  }
   const size_t n = r.breaths.size();
   if (n == 0) {
     r.warnings.push_back("no breath found: the curve is flat or only noise (noise " +

@@ -27,6 +27,9 @@ struct BreathOptions {
   double max_period_cv = 0.6;
   /// Amplitude below this many noise σ (of the unsmoothed curve): signal too weak.
   double min_snr = 3.0;
+  /// A "breath" over this × the median breath's Vt is a motion artefact (the
+  /// patient moved): not counted, with a warning. Sighs stay under it.
+  double max_vt_factor = 3.0;
 };
 
 /// One breath: trough → peak → trough, volumes in mL, times in s.

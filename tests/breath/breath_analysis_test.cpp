@@ -75,19 +75,26 @@ TEST(BreathAnalysis, VentilatorCurvesNoiseFree) {
     const Truth t = truth(c, 0.013, 60.0);
     report("clean", k, s, t);
     ASSERT_TRUE(s.vt_ml && s.rr_bpm && s.it_s);
-    EXPECT_NEAR(*s.vt_ml, t.vt, 0.02 * t.vt);
+    EXPECT_NEAR(*s.vt_ml, t.vt, (k.fps >= 30 ? 0.005 : 0.02) * t.vt);
     EXPECT_NEAR(*s.rr_bpm, t.rr, 0.05);
-    EXPECT_NEAR(*s.it_s, t.it, 0.04);
+    EXPECT_NEAR(*s.it_s, t.it, k.fps >= 30 ? 0.005 : 0.04);
   }
 }
 
 // Noise of the volume pipeline (about 2.2 mL rms a sample): every breath is
-// found and the rate is right. Vt carries a bias from fitting extrema in noise
-// (docs/breath.md); it is printed, not bounded, until the estimator is fixed.
+// found, the rate is right, and the fits' noise bias stays small. Picking the
+// most extreme noisy sample (the estimator before the fixed windows) gave
+// +3.8 mL on 10 mL breaths and IT 0.07–0.24 s long.
 TEST(BreathAnalysis, VentilatorCurvesWithNoiseFindEveryBreath) {
+  struct Bound {
+    Case k;
+    double vt_tol;
+  };
   for (unsigned seed : {1u, 2u, 3u})
-    for (const Case& k : {Case{500, 20, 0.9, 0.4, 30, 2.2}, Case{50, 40, 0.5, 0.15, 30, 2.2},
-                          Case{10, 50, 0.5, 0.15, 30, 2.2}}) {
+    for (const Bound& b :
+         {Bound{{500, 20, 0.9, 0.4, 30, 2.2}, 1.5}, Bound{{50, 40, 0.5, 0.15, 30, 2.2}, 2.5},
+          Bound{{10, 50, 0.5, 0.15, 30, 2.2}, 1.5}}) {
+      const Case& k = b.k;
       const auto c = ventilator(k.vt, k.rr, k.it, k.tau, 0.1 * seed);
       const BreathSummary s = analyse_breaths(sample(c, 60, k.fps, k.noise, seed));
       const Truth t = truth(c, 0.013, 60.0);
@@ -95,8 +102,41 @@ TEST(BreathAnalysis, VentilatorCurvesWithNoiseFindEveryBreath) {
       ASSERT_TRUE(s.vt_ml && s.rr_bpm && s.it_s);
       EXPECT_NEAR(static_cast<double>(s.breaths.size()), static_cast<double>(t.n), 1.0);
       EXPECT_NEAR(*s.rr_bpm, t.rr, 0.2);
+      EXPECT_NEAR(*s.vt_ml, t.vt, b.vt_tol);
+      EXPECT_NEAR(*s.it_s, t.it, 0.04);
       EXPECT_NEAR(s.noise_ml, 2.2, 0.4);  // the noise estimate itself
     }
+}
+
+// Cameras stamp frames with jitter. Interpolating onto a uniform grid before
+// fitting cut the corners by 0.5 % of Vt; the fits use the recorded samples.
+TEST(BreathAnalysis, JitteredTimestampsKeepVtAndIt) {
+  const auto c = ventilator(500, 20, 0.9, 0.4, 0.37);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> jitter(-0.003, 0.003);
+  std::vector<VolumeSample> curve;
+  for (int i = 0; i < 1800; ++i) {
+    const double t = 0.013 + i / 30.0 + jitter(rng);
+    curve.push_back({t, 1000 + c.volume_ml(t)});
+  }
+  const BreathSummary s = analyse_breaths(curve);
+  const Truth t = truth(c, 0.013, 60.0);
+  ASSERT_TRUE(s.vt_ml && s.it_s);
+  EXPECT_NEAR(*s.vt_ml, t.vt, 0.002 * t.vt);
+  EXPECT_NEAR(*s.it_s, t.it, 0.01);
+}
+
+// A recording that stops mid-expiration: that last breath has no end yet and
+// is left out, rather than reported with a short expired volume.
+TEST(BreathAnalysis, RecordingEndingMidExpirationDropsTheCutBreath) {
+  const auto c = ventilator(500, 20, 0.9, 0.4, 0.0);  // breaths start at 0, 3, 6 … s
+  const BreathSummary s = analyse_breaths(sample(c, 58.5, 30, 0, 1));
+  ASSERT_FALSE(s.breaths.empty());
+  for (const auto& b : s.breaths) {
+    EXPECT_NEAR(b.exp_ml, 500, 5) << "breath peaking at " << b.t_peak_s << " s";
+    EXPECT_NEAR(b.insp_ml, 500, 5) << "breath peaking at " << b.t_peak_s << " s";
+  }
+  EXPECT_LT(s.breaths.back().t_peak_s, 55);
 }
 
 TEST(BreathAnalysis, SlowDriftDoesNotChangeVt) {

@@ -37,7 +37,7 @@ breathcam_test(surface_tests
   LIBS breathcam::surface)
 
 breathcam_test(breath_tests
-  SOURCES breath/breath_analysis_test.cpp
+  SOURCES breath/breath_analysis_test.cpp breath/breath_monitor_test.cpp
   LIBS breathcam::breath breathcam::sim)
 
 breathcam_test(report_tests

@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   breathcam::app::add_process_command(app);
   breathcam::app::add_validate_command(app);
   breathcam::app::add_demo_command(app);
+  breathcam::app::add_monitor_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -78,37 +78,29 @@ class Progress {
   std::chrono::steady_clock::time_point t0_, last_{};
 };
 
-Curve run_heightfield(FrameSource& source, const Rig& rig, const Roi& roi, const PipelineOptions& a,
-                      const fs::path& out) {
+HeightfieldOptions heightfield_options(const PipelineOptions& a) {
   HeightfieldOptions ho;
   ho.cell_m = a.cell_mm / 1000;
   ho.mattress_reference = !a.no_mattress;
-  HeightfieldVolume hv(source.cameras(), rig, roi, ho);
-  Curve c;
-  int64_t index = 0;
-  hv.set_observer([&](const VolumeSample& s, const HeightGrid& grid, double coverage) {
-    if (index++ == a.save_frame)
-      save_frame(out, a.save_frame, height_grid_points(grid), height_grid_mesh(grid));
-    if (coverage < a.min_coverage) {
-      ++c.dropped;
-      return;
-    }
-    c.coverage_sum += coverage;
-    c.samples.push_back(s);
-  });
+  return ho;
+}
+
+Curve run_heightfield(FrameSource& source, const Rig& rig, const Roi& roi, const PipelineOptions& a,
+                      const fs::path& out) {
+  HeightfieldStage stage(source.cameras(), rig, roi, a, out.string());
   Progress progress(source.size_hint(), a.progress);
-  int64_t frames = 0;
+  int64_t frames = 0, samples = 0;
   while (auto f = source.next()) {
-    hv.push(*f);  // samples arrive through the observer
-    progress.update(++frames, c.samples.size());
+    samples += static_cast<int64_t>(stage.push(*f).size());
+    progress.update(++frames, samples);
   }
-  hv.finish();
-  progress.update(frames, c.samples.size(), true);
-  if (c.dropped > 0)
-    c.warnings.push_back(std::to_string(c.dropped) + " samples dropped: cameras saw less than " +
-                         std::to_string(static_cast<int>(a.min_coverage * 100)) + " % of the ROI");
-  c.warnings.insert(c.warnings.begin(), hv.warnings().begin(), hv.warnings().end());
-  c.cameras_used = hv.cameras_used();
+  stage.finish();
+  progress.update(frames, samples, true);
+  Curve c;
+  c.samples = stage.samples();
+  c.warnings = stage.warnings();
+  c.cameras_used = stage.cameras_used();
+  c.coverage_sum = stage.mean_coverage() * c.samples.size();
   return c;
 }
 
@@ -179,6 +171,54 @@ std::string roi_flag(const Roi& r) {
   std::snprintf(buf, sizeof buf, "%.3f,%.3f,%.3f,%.3f,%.3f,%.3f", r.min.x(), r.min.y(), r.min.z(),
                 r.max.x(), r.max.y(), r.max.z());
   return buf;
+}
+
+HeightfieldStage::HeightfieldStage(const std::vector<CameraInfo>& cameras, const Rig& rig,
+                                   const Roi& roi, const PipelineOptions& a,
+                                   const std::string& out_dir)
+    : volume_(std::make_unique<HeightfieldVolume>(cameras, rig, roi, heightfield_options(a))),
+      min_coverage_(a.min_coverage) {
+  volume_->set_observer([this, save = a.save_frame, out = fs::path(out_dir)](
+                            const VolumeSample& s, const HeightGrid& grid, double coverage) {
+    if (index_++ == save) save_frame(out, save, height_grid_points(grid), height_grid_mesh(grid));
+    if (coverage < min_coverage_) {
+      ++dropped_;
+      return;
+    }
+    coverage_sum_ += coverage;
+    samples_.push_back(s);
+    fresh_.push_back(s);
+  });
+}
+
+HeightfieldStage::~HeightfieldStage() = default;
+
+std::vector<VolumeSample> HeightfieldStage::push(const Frame& frame) {
+  fresh_.clear();
+  volume_->push(frame);  // samples arrive through the observer
+  return fresh_;
+}
+
+std::vector<VolumeSample> HeightfieldStage::finish() {
+  fresh_.clear();
+  volume_->finish();
+  return fresh_;
+}
+
+std::vector<std::string> HeightfieldStage::warnings() const {
+  std::vector<std::string> w = volume_->warnings();
+  if (dropped_ > 0)
+    w.push_back(std::to_string(dropped_) + " samples dropped: cameras saw less than " +
+                std::to_string(static_cast<int>(min_coverage_ * 100)) + " % of the ROI");
+  return w;
+}
+
+std::vector<std::string> HeightfieldStage::cameras_used() const {
+  return volume_->cameras_used();
+}
+
+double HeightfieldStage::mean_coverage() const {
+  return samples_.empty() ? 0.0 : coverage_sum_ / samples_.size();
 }
 
 PipelineResult run_pipeline(const SourceFactory& make_source, const Rig& rig,

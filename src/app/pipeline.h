@@ -14,6 +14,10 @@
 #include "io/types.h"
 #include "volume/poisson_volume.h"
 
+namespace breathcam {
+class HeightfieldVolume;
+}
+
 namespace breathcam::app {
 
 struct PipelineOptions {
@@ -37,6 +41,30 @@ struct PipelineResult {
   double coverage = 0;  ///< heightfield: mean share of the ROI seen
   double seconds = 0;   ///< processing time
   BreathSummary breaths;
+};
+
+/// The heightfield volume stage of run_pipeline, a frame at a time (for
+/// `monitor`): the same options, the same coverage rule, the same samples.
+class HeightfieldStage {
+ public:
+  HeightfieldStage(const std::vector<CameraInfo>& cameras, const Rig& rig, const Roi& roi,
+                   const PipelineOptions& options, const std::string& out_dir);
+  ~HeightfieldStage();
+  /// The samples this frame made computable (those with enough coverage).
+  std::vector<VolumeSample> push(const Frame& frame);
+  std::vector<VolumeSample> finish();
+  const std::vector<VolumeSample>& samples() const { return samples_; }  ///< all so far
+  /// The volume stage's warnings (stopped cameras, …) and the dropped samples'.
+  std::vector<std::string> warnings() const;
+  std::vector<std::string> cameras_used() const;
+  double mean_coverage() const;
+
+ private:
+  std::unique_ptr<HeightfieldVolume> volume_;
+  double min_coverage_;
+  std::vector<VolumeSample> samples_, fresh_;
+  double coverage_sum_ = 0;
+  int64_t dropped_ = 0, index_ = 0;
 };
 
 /// Makes a fresh source of the recording's frames (called again for the

@@ -224,6 +224,14 @@ double population_sd(const std::vector<double>& x, double mean) {
 
 }  // namespace
 
+double typical_breath_period(std::vector<double> periods) {
+  if (periods.empty()) return 0;
+  std::sort(periods.begin(), periods.end());
+  const double q1 = periods[periods.size() / 4];
+  while (periods.size() > 1 && periods.back() > 2.5 * q1) periods.pop_back();
+  return median(periods);
+}
+
 BreathSummary analyse_breaths(const std::vector<VolumeSample>& curve, const BreathOptions& o) {
   BreathSummary r;
   if (curve.size() < 8) {
@@ -267,7 +275,12 @@ BreathSummary analyse_breaths(const std::vector<VolumeSample>& curve, const Brea
     return p;
   };
   std::vector<Extremum> ext = alternating_extrema(s, delta1);
-  const double typical = median(prominences(ext));
+  // The typical breath: the median over extrema clearly above the noise (twice
+  // the first threshold), so a long pause's noise bumps cannot set it.
+  std::vector<double> prom = prominences(ext), clear;
+  for (double p : prom)
+    if (p >= 2 * delta1) clear.push_back(p);
+  const double typical = median(clear.empty() ? prom : clear);
   const double delta2 = std::max(delta1, o.min_prominence_fraction * typical);
   if (delta2 > delta1) ext = alternating_extrema(s, delta2);
 
@@ -284,7 +297,7 @@ BreathSummary analyse_breaths(const std::vector<VolumeSample>& curve, const Brea
   std::vector<double> periods;
   for (size_t k = 2; k < ext.size(); ++k)
     if (ext[k].peak && ext[k - 2].peak) periods.push_back((ext[k].i - ext[k - 2].i) * u.dt);
-  const double period = median(periods);
+  const double period = typical_breath_period(periods);
   const int w =
       std::max(3, static_cast<int>(std::lround(o.fit_half_window_cycles * period / u.dt)));
 

@@ -52,6 +52,11 @@ struct BreathSummary {
   std::vector<std::string> warnings;
 };
 
+/// The median of peak-to-peak intervals (s), pauses left out: intervals over
+/// 2.5 × the lower quartile are not periods (with few breaths, a pause would
+/// be the median). 0 when there are none.
+double typical_breath_period(std::vector<double> intervals);
+
 /// curve: samples in time order (t_s increasing); any rate, gaps allowed.
 BreathSummary analyse_breaths(const std::vector<VolumeSample>& curve,
                               const BreathOptions& options = {});

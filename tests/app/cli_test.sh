@@ -48,6 +48,22 @@ cp -r "$dir/sim/exp14" "$dir/sim/exp99" && printf '{"vt_ml": 10, "rr_bpm": 50}' 
 check validate 0 "RMSD" -- "$bin" validate "$dir/sim" -o "$dir/val"
 grep -q "exp99.*it_s" "$dir/val/validation.csv" && grep -q '"format": "breathcam-validation"' "$dir/val/validation.json" && echo "ok   validate-files" || { echo "FAIL validate-files"; fail=1; }
 rm -r "$dir/sim/exp99"
+# monitor: the live pipeline on a recording gives exactly process's outputs.
+"$bin" simulate --preset paper-table1 --experiments 10 --duration 8 --fps 15 --out "$dir/mon" >/dev/null 2>&1
+roi10=0.06,-0.255,-0.02,0.36,-0.045,0.14
+"$bin" process "$dir/mon/exp10" --rig "$dir/mon/exp10/truth/rig.json" --roi $roi10 -o "$dir/mon-p" >/dev/null 2>&1
+check monitor-session 0 "latency, frame in" -- "$bin" monitor "$dir/mon/exp10" --rig "$dir/mon/exp10/truth/rig.json" --roi $roi10 -o "$dir/mon-m"
+cmp -s "$dir/mon-p/report.json" "$dir/mon-m/report.json" && cmp -s "$dir/mon-p/volume.csv" "$dir/mon-m/volume.csv" && echo "ok   monitor-equals-process" || { echo "FAIL monitor-equals-process"; diff "$dir/mon-p/report.json" "$dir/mon-m/report.json" | head -5; fail=1; }
+grep -q '"type":"breath"' "$dir/mon-m/events.jsonl" && grep -q '"type":"summary"' "$dir/mon-m/events.jsonl" && echo "ok   monitor-events" || { echo "FAIL monitor-events"; fail=1; }
+# A camera that stops mid-run: the monitor carries on with the other and says so.
+head -n 62 "$dir/mon/exp10/cam1/depth.txt" > "$dir/d.txt" && mv "$dir/d.txt" "$dir/mon/exp10/cam1/depth.txt"
+check monitor-camera-stops 0 "warning: cam1 stopped sending frames" -- "$bin" monitor "$dir/mon/exp10" --rig "$dir/mon/exp10/truth/rig.json" --roi $roi10 --events "$dir/stop.jsonl"
+grep -q '"type":"breath","t_s":[67]' "$dir/stop.jsonl" && echo "ok   monitor-breaths-after-stop" || { echo "FAIL monitor-breaths-after-stop"; fail=1; }
+check monitor-no-rig 1 "--rig RIG.json is required" -- "$bin" monitor "$dir/mon/exp10" -o "$dir/mon-x"
+check monitor-poisson 1 "only --method heightfield" -- "$bin" monitor "$dir/mon/exp10" --rig "$dir/mon/exp10/truth/rig.json" --method poisson
+# The simulator streaming an apnea (from t = 20 s): the alarm, timestamped, in the log.
+check monitor-sim-apnea 0 "ALARM apnea" -- "$bin" monitor sim:apnea --duration 28 --fps 15 --apnea-s 5 --roi $roi10 --events "$dir/apnea.jsonl"
+grep -q '"type":"alarm_raised","t_s":2[0-9.]*,"alarm":"apnea"' "$dir/apnea.jsonl" && echo "ok   monitor-apnea-event" || { echo "FAIL monitor-apnea-event"; grep alarm "$dir/apnea.jsonl" | head -3; fail=1; }
 check out-exists 1 "pass --force" -- "$bin" simulate --preset paper-table1 --experiments 14 --duration 0.2 --out "$dir/sim"
 check unknown-preset 1 "unknown preset" -- "$bin" simulate --preset nope --out "$dir/x"
 check bad-flag nonzero "not in range" -- "$bin" simulate --preset paper-table1 --out "$dir/y" --cameras 0

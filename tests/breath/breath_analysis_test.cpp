@@ -6,23 +6,15 @@
 
 #include <gtest/gtest.h>
 
+#include "curves.h"
 #include "io/error.h"
 #include "sim/breathing.h"
 
 namespace breathcam {
 namespace {
 
-// The curve sampled at `fps` from t0, with seeded Gaussian noise and a drift.
-std::vector<VolumeSample> sample(const sim::BreathingCurve& c, double duration, double fps,
-                                 double noise_ml, unsigned seed, double t0 = 0.013,
-                                 double drift_ml_s = 0) {
-  std::mt19937 rng(seed);
-  std::normal_distribution<double> g(0, noise_ml);
-  std::vector<VolumeSample> out;
-  for (double t = t0; t < duration; t += 1 / fps)
-    out.push_back({t, 1000 + c.volume_ml(t) + drift_ml_s * t + (noise_ml > 0 ? g(rng) : 0)});
-  return out;
-}
+using test::sample;
+using test::ventilator;
 
 // The true figures of the breaths whose peaks lie in [a, b].
 struct Truth {
@@ -44,15 +36,6 @@ Truth truth(const sim::BreathingCurve& c, double a, double b) {
   t.it /= t.n;
   t.rr = 60 * (t.n - 1) / (last - first);
   return t;
-}
-
-sim::BreathingCurve ventilator(double vt, double rr, double it, double tau, double phase) {
-  sim::VentilatorSettings v;
-  v.vt_ml = vt;
-  v.rr_bpm = rr;
-  v.it_s = it;
-  v.tau_s = tau;
-  return sim::BreathingCurve::ventilator(v, 62, phase);
 }
 
 struct Case {

@@ -1,0 +1,336 @@
+// breathcam monitor: the live form of process. Frames flow through the same
+// heightfield stage one at a time, each volume sample into the streaming
+// breath monitor; breaths and alarms are printed and logged as they happen.
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include "app/commands.h"
+#include "app/pipeline.h"
+#include "breath/breath_monitor.h"
+#include "calib/calibrate.h"
+#include "io/camera_file.h"
+#include "io/error.h"
+#include "io/session.h"
+#include "sim/presets.h"
+#include "volume/auto_roi.h"
+
+namespace fs = std::filesystem;
+using json = nlohmann::ordered_json;
+using Clock = std::chrono::steady_clock;
+
+namespace breathcam::app {
+
+namespace {
+
+struct MonitorArgs {
+  std::string source, rig, out, events;
+  std::vector<double> roi;
+  bool realtime = false;
+  double duration_s = 90;  // sim: sources
+  uint64_t seed = 1;       // sim: sources
+  double fps = 30;         // sim: sources
+  BreathMonitorOptions monitor;
+  PipelineOptions pipeline;
+};
+
+json optional_json(const std::optional<double>& v) {
+  return v ? json(*v) : json(nullptr);
+}
+
+json figures_json(const RollingFigures& f) {
+  return {{"rr_bpm", optional_json(f.rr_bpm)},
+          {"vt_ml", optional_json(f.vt_ml)},
+          {"it_s", optional_json(f.it_s)},
+          {"breaths", f.breaths},
+          {"last_rr_bpm", optional_json(f.last_rr_bpm)},
+          {"last_vt_ml", optional_json(f.last_vt_ml)},
+          {"last_it_s", optional_json(f.last_it_s)}};
+}
+
+json event_json(const MonitorEvent& e) {
+  json j = {{"type", to_string(e.kind)}, {"t_s", e.t_s}};
+  if (!e.alarm.empty()) j["alarm"] = e.alarm;
+  if (!e.message.empty()) j["message"] = e.message;
+  if (e.kind == MonitorEvent::Kind::Breath) {
+    const BreathEvent& b = e.breath;
+    j["breath"] = {{"t_start_s", b.t_start_s},
+                   {"t_peak_s", b.t_peak_s},
+                   {"t_end_s", b.t_end_s},
+                   {"insp_ml", b.insp_ml},
+                   {"exp_ml", b.exp_ml},
+                   {"vt_ml", b.vt_ml},
+                   {"it_s", b.it_s}};
+  }
+  j["figures"] = figures_json(e.figures);
+  return j;
+}
+
+std::string opt(const char* f, const std::optional<double>& v) {
+  if (!v) return "  –  ";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, f, *v);
+  return buf;
+}
+
+void print_event(const MonitorEvent& e) {
+  using K = MonitorEvent::Kind;
+  const RollingFigures& f = e.figures;
+  switch (e.kind) {
+    case K::Breath:
+      std::printf(
+          "t %7.1f s  breath %3zu  Vt %6.1f mL  IT %.2f s   last minute: RR %s /min  Vt %s mL  "
+          "IT %s s\n",
+          e.t_s, static_cast<size_t>(f.breaths), e.breath.vt_ml, e.breath.it_s,
+          opt("%5.1f", f.rr_bpm).c_str(), opt("%6.1f", f.vt_ml).c_str(),
+          opt("%.2f", f.it_s).c_str());
+      break;
+    case K::AlarmRaised:
+      std::printf("t %7.1f s  ALARM %s: %s\n", e.t_s, e.alarm.c_str(), e.message.c_str());
+      break;
+    case K::AlarmCleared:
+      std::printf("t %7.1f s  alarm %s cleared: %s\n", e.t_s, e.alarm.c_str(), e.message.c_str());
+      break;
+    case K::Warning:
+      std::printf("t %7.1f s  warning: %s\n", e.t_s, e.message.c_str());
+      break;
+  }
+  std::fflush(stdout);
+}
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const size_t k = std::min(v.size() - 1, static_cast<size_t>(p / 100 * (v.size() - 1) + 0.5));
+  return v[k];
+}
+
+// What the monitor reads: a session directory, or the simulator streaming live.
+struct Opened {
+  std::string label;
+  SourceFactory make_source;
+  Rig rig;
+  std::optional<Roi> roi;
+  std::string roi_from;
+  std::shared_ptr<void> keep;  // owns what make_source refers to
+};
+
+Opened open_source(const MonitorArgs& a) {
+  Opened o;
+  const std::string sim_prefix = "sim:";
+  if (a.source.rfind(sim_prefix, 0) == 0) {
+    std::string name = a.source.substr(sim_prefix.size()), which;
+    if (const auto slash = name.find('/'); slash != std::string::npos)
+      which = name.substr(slash + 1), name = name.substr(0, slash);
+    sim::PresetOptions po;
+    po.duration_s = a.duration_s;
+    po.seed = a.seed;
+    po.fps = a.fps;
+    auto preset = std::make_shared<sim::Preset>(sim::make_preset(name, po));
+    const sim::NamedSession* chosen = nullptr;
+    for (size_t k = 1; k < preset->sessions.size(); ++k)
+      if (which.empty() || preset->sessions[k].name == which) {
+        chosen = &preset->sessions[k];
+        break;
+      }
+    if (!chosen) throw Error(a.source + ": the preset has no session named " + which);
+    auto session = std::make_shared<sim::SimulatedSession>(chosen->spec);
+    o.label = a.source + " (" + chosen->name + ")";
+    o.make_source = [session] { return session->frame_source(); };
+    if (!a.rig.empty()) {
+      o.rig = read_rig(a.rig);
+    } else {
+      // No rig: calibrate from the preset's simulated board session, as `demo` does.
+      const sim::SimulatedSession calib(preset->sessions[0].spec);
+      auto src = calib.frame_source();
+      o.rig = calibrate(*src, preset->board, {}).rig;
+      std::printf("calibrated from the simulated board session (no --rig given)\n");
+    }
+    struct Keep {
+      std::shared_ptr<sim::Preset> p;
+      std::shared_ptr<sim::SimulatedSession> s;
+    };
+    o.keep = std::make_shared<Keep>(Keep{preset, session});
+  } else {
+    auto session = std::make_shared<Session>(open_session(a.source));
+    if (a.rig.empty()) throw Error("monitor " + a.source + ": --rig RIG.json is required");
+    o.rig = read_rig(a.rig);
+    o.label = a.source;
+    o.make_source = [session] {
+      SessionSourceOptions so;
+      so.load_ir = false;
+      return open_session_source(*session, so);
+    };
+    if (session->roi) o.roi = *session->roi, o.roi_from = "session.json";
+    o.keep = session;
+  }
+  if (!a.roi.empty()) {
+    if (a.roi.size() != 6)
+      throw Error("--roi: give six numbers xmin,ymin,zmin,xmax,ymax,zmax (metres, world frame)");
+    o.roi = Roi{{a.roi[0], a.roi[1], a.roi[2]}, {a.roi[3], a.roi[4], a.roi[5]}};
+    o.roi_from = "--roi";
+  }
+  return o;
+}
+
+void run(const MonitorArgs& a) {
+  if (a.pipeline.method != "heightfield")
+    throw Error("monitor: only --method heightfield runs live (poisson takes about 1 s a sample)");
+  Opened src = open_source(a);
+  if (!src.roi) {
+    std::fprintf(stderr,
+                 "monitor: no ROI given: looking for the breathing torso in the first %.0f s "
+                 "of the stream (as fast as it can, before monitoring starts)…\n",
+                 AutoRoiOptions{}.seconds);
+    auto s = src.make_source();
+    const AutoRoi found = find_breathing_roi(*s, src.rig);
+    src.roi = found.roi;
+    src.roi_from = "automatic";
+  }
+  std::printf("monitoring %s, ROI (%s) %s%s\n", src.label.c_str(), src.roi_from.c_str(),
+              roi_flag(*src.roi).c_str(),
+              a.realtime ? ", at recorded speed" : ", as fast as possible");
+  std::fflush(stdout);
+
+  fs::path events_path = a.events;
+  if (events_path.empty())
+    events_path = a.out.empty() ? fs::path("events.jsonl") : fs::path(a.out) / "events.jsonl";
+  if (events_path.has_parent_path()) fs::create_directories(events_path.parent_path());
+  std::ofstream events(events_path);
+  if (!events) throw Error(events_path.string() + ": cannot write");
+  auto log = [&](const json& j) { events << j.dump() << '\n' << std::flush; };
+
+  auto source = src.make_source();
+  HeightfieldStage stage(source->cameras(), src.rig, *src.roi, a.pipeline, a.out);
+  BreathMonitor monitor(a.monitor);
+  std::vector<double> latency_ms;
+  size_t warnings_seen = 0;
+  const auto wall0 = Clock::now();
+  std::optional<double> t0;
+  auto handle = [&](const std::vector<MonitorEvent>& evs) {
+    for (const auto& e : evs) {
+      print_event(e);
+      log(event_json(e));
+    }
+  };
+  auto volume_warnings = [&](double t) {
+    const auto w = stage.warnings();
+    for (; warnings_seen < w.size(); ++warnings_seen) {
+      MonitorEvent e;
+      e.kind = MonitorEvent::Kind::Warning;
+      e.t_s = t;
+      e.message = w[warnings_seen];
+      e.figures = monitor.figures();
+      handle({e});
+    }
+  };
+  int64_t frames = 0;
+  while (auto f = source->next()) {
+    if (!t0) t0 = f->t_s;
+    if (a.realtime)
+      std::this_thread::sleep_until(wall0 + std::chrono::duration_cast<Clock::duration>(
+                                                std::chrono::duration<double>(f->t_s - *t0)));
+    const auto arrived = Clock::now();
+    const auto samples = stage.push(*f);
+    ++frames;
+    for (const auto& s : samples) {
+      latency_ms.push_back(
+          std::chrono::duration<double, std::milli>(Clock::now() - arrived).count());
+      handle(monitor.push(s));
+    }
+    if (samples.empty()) handle(monitor.tick(f->t_s));
+    volume_warnings(f->t_s);
+  }
+  for (const auto& s : stage.finish()) handle(monitor.push(s));
+  handle(monitor.finish());
+  const double wall = std::chrono::duration<double>(Clock::now() - wall0).count();
+
+  if (stage.samples().empty())
+    throw Error(src.label + ": no volume sample: the ROI " + roi_flag(*src.roi) +
+                " is empty or unseen");
+  PipelineResult res;
+  res.roi = *src.roi;
+  res.roi_from = src.roi_from;
+  res.curve = stage.samples();
+  res.warnings = stage.warnings();
+  res.cameras_used = stage.cameras_used();
+  res.coverage = stage.mean_coverage();
+  res.seconds = wall;
+  res.breaths = monitor.summary();
+  const double span = res.curve.back().t_s - res.curve.front().t_s;
+  std::printf("\nend of stream: %lld frames, %.1f s of recording in %.1f s (%.1f× real time)\n",
+              static_cast<long long>(frames), span, wall, wall > 0 ? span / wall : 0.0);
+  std::printf(
+      "latency, frame in → volume sample out, over %zu samples: median %.2f ms, p95 %.2f ms, "
+      "p99 %.2f ms, max %.2f ms (goal ≤ 50 ms)\n",
+      latency_ms.size(), percentile(latency_ms, 50), percentile(latency_ms, 95),
+      percentile(latency_ms, 99), percentile(latency_ms, 100));
+  std::printf("whole recording (as process reports it):\n");
+  print_pipeline_summary(a.pipeline, res);
+  json summary = {{"type", "summary"},
+                  {"t_s", res.curve.back().t_s},
+                  {"breaths", res.breaths.breaths.size()},
+                  {"rr_bpm", optional_json(res.breaths.rr_bpm)},
+                  {"vt_ml", optional_json(res.breaths.vt_ml)},
+                  {"it_s", optional_json(res.breaths.it_s)},
+                  {"latency_ms",
+                   {{"p50", percentile(latency_ms, 50)},
+                    {"p95", percentile(latency_ms, 95)},
+                    {"p99", percentile(latency_ms, 99)},
+                    {"max", percentile(latency_ms, 100)}}}};
+  log(summary);
+  std::printf("events: %s\n", events_path.string().c_str());
+  if (!a.out.empty()) {
+    write_pipeline_outputs(a.out, src.label, a.pipeline, res);
+    std::printf("wrote %s: volume.csv, report.json, volume.svg, roi.json\n", a.out.c_str());
+  }
+}
+
+}  // namespace
+
+void add_monitor_command(CLI::App& app) {
+  auto a = std::make_shared<MonitorArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "monitor", "Live monitoring: breaths, rolling RR / Vt / IT and alarms as frames arrive");
+  cmd->add_option("source", a->source,
+                  "A session directory, or sim:PRESET[/SESSION] (the simulator streaming live), "
+                  "e.g. sim:apnea")
+      ->required();
+  cmd->add_option("--rig", a->rig, "Rig file (sim: sources without it calibrate in memory)");
+  cmd->add_flag("--realtime", a->realtime,
+                "Replay at recorded speed (default: as fast as possible)");
+  cmd->add_option("-o,--out", a->out,
+                  "Also write process's outputs here at the end (report.json, volume.csv, …)");
+  cmd->add_option("--events", a->events, "Event log (default: OUT/events.jsonl or ./events.jsonl)");
+  cmd->add_option("--roi", a->roi,
+                  "ROI xmin,ymin,zmin,xmax,ymax,zmax, m (default: session.json, else found)")
+      ->delimiter(',')
+      ->expected(6);
+  cmd->add_option("--apnea-s", a->monitor.apnea_s, "No breath for longer than this: apnea alarm, s")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--window-s", a->monitor.window_s, "Rolling figures over this much, s")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--signal-lost-s", a->monitor.signal_lost_s,
+                  "No volume sample for this long: signal-lost alarm, s")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--duration", a->duration_s, "sim: sources: length of the stream, s")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--seed", a->seed, "sim: sources: random seed")->capture_default_str();
+  cmd->add_option("--fps", a->fps, "sim: sources: frame rate, Hz")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  add_pipeline_flags(cmd, a->pipeline);
+  a->pipeline.progress = false;
+  cmd->callback([a] { run(*a); });
+}
+
+}  // namespace breathcam::app

@@ -1,0 +1,236 @@
+#include "breath/breath_monitor.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+namespace breathcam {
+
+namespace {
+
+std::string fmt(const char* f, double a, double b = 0) {
+  char buf[256];
+  std::snprintf(buf, sizeof buf, f, a, b);
+  return buf;
+}
+
+double median(std::vector<double> x) {
+  if (x.empty()) return 0;
+  const size_t m = x.size() / 2;
+  std::nth_element(x.begin(), x.begin() + m, x.end());
+  return x[m];
+}
+
+// First sample at or after t.
+std::vector<VolumeSample>::const_iterator at_or_after(const std::vector<VolumeSample>& c,
+                                                      double t) {
+  return std::lower_bound(c.begin(), c.end(), t,
+                          [](const VolumeSample& s, double x) { return s.t_s < x; });
+}
+
+}  // namespace
+
+const char* to_string(MonitorEvent::Kind kind) {
+  switch (kind) {
+    case MonitorEvent::Kind::Breath:
+      return "breath";
+    case MonitorEvent::Kind::AlarmRaised:
+      return "alarm_raised";
+    case MonitorEvent::Kind::AlarmCleared:
+      return "alarm_cleared";
+    case MonitorEvent::Kind::Warning:
+      return "warning";
+  }
+  return "?";
+}
+
+BreathMonitor::BreathMonitor(BreathMonitorOptions options) : o_(std::move(options)) {}
+
+BreathSummary BreathMonitor::summary() const {
+  return analyse_breaths(curve_, o_.breath);
+}
+
+std::vector<std::string> BreathMonitor::active_alarms() const {
+  return alarms_;
+}
+
+namespace {
+MonitorEvent alarm_event(MonitorEvent::Kind kind, const std::string& alarm, double t,
+                         const std::string& message, const RollingFigures& figures) {
+  MonitorEvent e;
+  e.kind = kind;
+  e.t_s = t;
+  e.alarm = alarm;
+  e.message = message;
+  e.figures = figures;
+  return e;
+}
+}  // namespace
+
+void BreathMonitor::raise(const std::string& alarm, double t, const std::string& message,
+                          std::vector<MonitorEvent>& out) {
+  if (std::find(alarms_.begin(), alarms_.end(), alarm) != alarms_.end()) return;
+  alarms_.push_back(alarm);
+  out.push_back(alarm_event(MonitorEvent::Kind::AlarmRaised, alarm, t, message, figures_));
+}
+
+void BreathMonitor::clear(const std::string& alarm, double t, const std::string& message,
+                          std::vector<MonitorEvent>& out) {
+  const auto it = std::find(alarms_.begin(), alarms_.end(), alarm);
+  if (it == alarms_.end()) return;
+  alarms_.erase(it);
+  out.push_back(alarm_event(MonitorEvent::Kind::AlarmCleared, alarm, t, message, figures_));
+}
+
+std::vector<MonitorEvent> BreathMonitor::push(const VolumeSample& s) {
+  std::vector<MonitorEvent> out;
+  if (!std::isfinite(s.t_s) || !std::isfinite(s.volume_ml)) return out;
+  if (!curve_.empty() && !(s.t_s > curve_.back().t_s)) return out;  // duplicate or late
+  if (curve_.empty()) next_analysis_ = s.t_s + o_.analysis_every_s;
+  curve_.push_back(s);
+  t_ = s.t_s;
+  // After a loss the apnea timer restarts: nothing is known of the gap.
+  const bool was_lost = std::find(alarms_.begin(), alarms_.end(), "signal_lost") != alarms_.end();
+  if (was_lost || (curve_.size() >= 2 && s.t_s - curve_[curve_.size() - 2].t_s > o_.signal_lost_s))
+    signal_back_ = s.t_s;
+  clear("signal_lost", s.t_s, "volume samples again", out);
+
+  // Motion: the curve's range over the last motion_window_s against what a
+  // breath can do.
+  std::vector<double> vts;
+  for (size_t k = breaths_.size() > 20 ? breaths_.size() - 20 : 0; k < breaths_.size(); ++k)
+    vts.push_back(breaths_[k].vt_ml);
+  // Until three breaths are known there is no scale to judge motion by.
+  const double limit =
+      vts.size() >= 3 ? o_.motion_factor * median(vts) : std::numeric_limits<double>::infinity();
+  double lo = s.volume_ml, hi = s.volume_ml;
+  for (auto it = at_or_after(curve_, s.t_s - o_.motion_window_s); it != curve_.end(); ++it)
+    lo = std::min(lo, it->volume_ml), hi = std::max(hi, it->volume_ml);
+  if (hi - lo > limit) {
+    if (!motion_.empty() && motion_.back().second >= s.t_s - o_.motion_window_s)
+      motion_.back().second = s.t_s;
+    else
+      motion_.push_back({s.t_s - o_.motion_window_s, s.t_s});
+    last_motion_ = s.t_s;
+    raise(
+        "motion", s.t_s,
+        fmt("motion artefact: the volume moved %.0f mL within %.1f s", hi - lo, o_.motion_window_s),
+        out);
+  } else if (s.t_s - last_motion_ > o_.motion_hold_s) {
+    clear("motion", s.t_s, fmt("no motion for %.0f s", o_.motion_hold_s), out);
+  }
+
+  if (s.t_s >= next_analysis_) {
+    analyse(out, false);
+    next_analysis_ = s.t_s + o_.analysis_every_s;
+  }
+  check_timers(s.t_s, out);
+  return out;
+}
+
+std::vector<MonitorEvent> BreathMonitor::tick(double t) {
+  std::vector<MonitorEvent> out;
+  if (t > t_) t_ = t;
+  check_timers(t_, out);
+  return out;
+}
+
+std::vector<MonitorEvent> BreathMonitor::finish() {
+  std::vector<MonitorEvent> out;
+  analyse(out, true);
+  return out;
+}
+
+void BreathMonitor::check_timers(double t, std::vector<MonitorEvent>& out) {
+  if (curve_.empty()) return;
+  if (t - curve_.back().t_s > o_.signal_lost_s)
+    raise("signal_lost", t, fmt("signal lost: no volume sample for %.1f s", t - curve_.back().t_s),
+          out);
+  const bool lost = std::find(alarms_.begin(), alarms_.end(), "signal_lost") != alarms_.end();
+  const double since =
+      std::max(breaths_.empty() ? curve_.front().t_s : breaths_.back().t_end_s, signal_back_);
+  if (!lost && t - since > o_.apnea_s)
+    raise("apnea", t, fmt("apnea: no breath for %.1f s (since t = %.1f s)", t - since, since), out);
+}
+
+void BreathMonitor::analyse(std::vector<MonitorEvent>& out, bool final) {
+  if (curve_.size() < 8) return;
+  const double now = curve_.back().t_s;
+  const auto first = at_or_after(curve_, now - o_.analysis_span_s);
+  const std::vector<VolumeSample> recent(first, curve_.cend());
+  if (recent.size() < 8) return;
+  const BreathSummary r = analyse_breaths(recent, o_.breath);
+  std::vector<double> periods;
+  for (size_t k = 1; k < r.breaths.size(); ++k)
+    periods.push_back(r.breaths[k].t_peak_s - r.breaths[k - 1].t_peak_s);
+  const double period = periods.empty() ? 2.0 : typical_breath_period(periods);
+  for (size_t k = 0; k < r.breaths.size(); ++k) {
+    const BreathEvent& b = r.breaths[k];
+    if (b.t_peak_s <= seen_peak_ + 0.15) continue;  // seen already
+    // Its end trough is final once the next breath follows it, or once the
+    // curve has stayed on the baseline for a period (the last breath before a
+    // pause); until then more samples may move it.
+    if (!final && k + 1 == r.breaths.size() && now - b.t_end_s < 0.6 * period) break;
+    // A window that is mostly a pause lowers the detection threshold to its
+    // noise; whole recordings hold breaths to 0.4 × the median amplitude, so
+    // live ones are held to a share of the recent breaths.
+    if (breaths_.size() >= 3) {
+      std::vector<double> vts;
+      for (size_t j = breaths_.size() > 20 ? breaths_.size() - 20 : 0; j < breaths_.size(); ++j)
+        vts.push_back(breaths_[j].vt_ml);
+      if (b.vt_ml < o_.breath.min_prominence_fraction * median(vts)) {
+        seen_peak_ = b.t_peak_s;
+        continue;
+      }
+    }
+    bool moved = false;
+    for (const auto& [a, z] : motion_) moved = moved || (b.t_start_s < z + 1 && b.t_end_s > a - 1);
+    if (moved) {
+      MonitorEvent e;
+      e.kind = MonitorEvent::Kind::Warning;
+      e.t_s = b.t_peak_s;
+      e.message =
+          fmt("breath at t = %.1f s not counted: motion artefact (%.1f mL)", b.t_peak_s, b.vt_ml);
+      out.push_back(e);
+      seen_peak_ = b.t_peak_s;
+      continue;
+    }
+    seen_peak_ = b.t_peak_s;
+    breaths_.push_back(b);
+    update_figures();
+    MonitorEvent e;
+    e.kind = MonitorEvent::Kind::Breath;
+    e.t_s = b.t_end_s;
+    e.breath = b;
+    e.figures = figures_;
+    out.push_back(e);
+    clear("apnea", now, fmt("breathing again from t = %.1f s", b.t_start_s), out);
+  }
+}
+
+void BreathMonitor::update_figures() {
+  RollingFigures f;
+  if (breaths_.empty()) {
+    figures_ = f;
+    return;
+  }
+  const double from = breaths_.back().t_peak_s - o_.window_s;
+  std::vector<const BreathEvent*> w;
+  for (const auto& b : breaths_)
+    if (b.t_peak_s >= from) w.push_back(&b);
+  f.breaths = static_cast<int>(w.size());
+  double vt = 0, it = 0;
+  for (const auto* b : w) vt += b->vt_ml / w.size(), it += b->it_s / w.size();
+  f.vt_ml = vt;
+  f.it_s = it;
+  if (w.size() >= 2) f.rr_bpm = 60 * (w.size() - 1) / (w.back()->t_peak_s - w.front()->t_peak_s);
+  const BreathEvent& last = breaths_.back();
+  f.last_vt_ml = last.vt_ml;
+  f.last_it_s = last.it_s;
+  if (breaths_.size() >= 2)
+    f.last_rr_bpm = 60 / (last.t_peak_s - breaths_[breaths_.size() - 2].t_peak_s);
+  figures_ = f;
+}
+
+}  // namespace breathcam

@@ -1,0 +1,93 @@
+#pragma once
+/// Streaming breath analysis for live monitoring: volume samples in, events
+/// out (breaths as they complete, alarms raised and cleared). Breaths come
+/// from analyse_breaths() on the recent curve, so they follow the same
+/// definitions as `process`; over a whole recording summary() is exactly
+/// what `process` reports for the same curve.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "breath/breath_analysis.h"
+#include "io/types.h"
+
+namespace breathcam {
+
+struct BreathMonitorOptions {
+  double apnea_s = 20;             ///< no breath for longer than this raises the apnea alarm
+  double window_s = 60;            ///< rolling figures over this much of the latest curve
+  double analysis_span_s = 30;     ///< the recent curve re-analysed at each step, s
+  double analysis_every_s = 0.25;  ///< re-analysis interval, s of stream time
+  double signal_lost_s = 2;        ///< no volume sample for this long: the signal is lost
+  /// A volume change within motion_window_s larger than this × the median of
+  /// the last 20 breaths is motion, not breathing (judged once 3 are known).
+  double motion_factor = 3;
+  double motion_window_s = 0.5;
+  double motion_hold_s = 5;  ///< the motion alarm clears after this long without motion
+  BreathOptions breath;
+};
+
+/// Figures over the latest window_s (eq. 4–10 on the breaths whose peaks lie
+/// in it), and the latest breath's own.
+struct RollingFigures {
+  std::optional<double> rr_bpm, vt_ml, it_s;
+  std::optional<double> last_vt_ml, last_it_s;
+  std::optional<double> last_rr_bpm;  ///< 60 / the last peak-to-peak interval
+  int breaths = 0;                    ///< in the window
+};
+
+struct MonitorEvent {
+  enum class Kind { Breath, AlarmRaised, AlarmCleared, Warning };
+  Kind kind = Kind::Warning;
+  double t_s = 0;          ///< stream time the event refers to
+  std::string alarm;       ///< "apnea", "signal_lost", "motion" (alarms only)
+  std::string message;     ///< human-readable
+  BreathEvent breath;      ///< Kind::Breath
+  RollingFigures figures;  ///< after this event
+};
+const char* to_string(MonitorEvent::Kind kind);
+
+class BreathMonitor {
+ public:
+  explicit BreathMonitor(BreathMonitorOptions options = {});
+  /// One volume sample (t_s increasing). Returns the events it caused.
+  std::vector<MonitorEvent> push(const VolumeSample& sample);
+  /// Stream time passes with no sample (a camera stopped, a gap): checks the
+  /// signal-lost and apnea timers.
+  std::vector<MonitorEvent> tick(double t_s);
+  /// End of the stream: breaths still waiting for confirmation are emitted.
+  std::vector<MonitorEvent> finish();
+
+  /// The whole curve so far, and its analysis by analyse_breaths(): what
+  /// `process` reports for the same samples.
+  const std::vector<VolumeSample>& curve() const { return curve_; }
+  BreathSummary summary() const;
+  const RollingFigures& figures() const { return figures_; }
+  /// Alarms active now.
+  std::vector<std::string> active_alarms() const;
+  /// Breaths emitted so far.
+  const std::vector<BreathEvent>& breaths() const { return breaths_; }
+
+ private:
+  void analyse(std::vector<MonitorEvent>& out, bool final);
+  void check_timers(double t, std::vector<MonitorEvent>& out);
+  void raise(const std::string& alarm, double t, const std::string& message,
+             std::vector<MonitorEvent>& out);
+  void clear(const std::string& alarm, double t, const std::string& message,
+             std::vector<MonitorEvent>& out);
+  void update_figures();
+
+  BreathMonitorOptions o_;
+  std::vector<VolumeSample> curve_;
+  std::vector<BreathEvent> breaths_;
+  std::vector<std::pair<double, double>> motion_;  ///< intervals [t0, t1] of motion
+  std::vector<std::string> alarms_;                ///< active
+  RollingFigures figures_;
+  double next_analysis_ = 0;
+  double last_motion_ = -1e300;
+  double seen_peak_ = -1e300;    ///< latest breath emitted or rejected
+  double signal_back_ = -1e300;  ///< when samples last came back after a loss
+  double t_ = 0;
+};
+
+}  // namespace breathcam

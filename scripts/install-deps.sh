@@ -11,7 +11,14 @@ packages=(
   nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libpng-dev
+  libcpp-httplib-dev
+  chromium
 )
+
+# Node.js and npm run the dashboard's browser test; the machine's own are
+# used where present (playwright-core wants Node.js 20), else Debian's.
+command -v node >/dev/null || packages+=(nodejs)
+command -v npm >/dev/null || packages+=(npm)
 
 missing=()
 for p in "${packages[@]}"; do

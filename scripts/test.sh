@@ -5,6 +5,11 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
+# The dashboard's browser test drives Debian's Chromium with playwright-core (npm).
+if ! [ -d tests/dashboard/node_modules/playwright-core ] ||
+  [ tests/dashboard/package-lock.json -nt tests/dashboard/node_modules/.package-lock.json ]; then
+  (cd tests/dashboard && npm ci --no-audit --no-fund)
+fi
 if [ "${1:-}" = "--sanitize" ]; then
   bash scripts/build.sh --sanitize
   export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1

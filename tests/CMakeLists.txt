@@ -43,3 +43,23 @@ breathcam_test(breath_tests
 breathcam_test(report_tests
   SOURCES report/report_test.cpp
   LIBS breathcam::report nlohmann_json::nlohmann_json)
+
+# The dashboard in Debian's headless Chromium (scripts/test.sh installs
+# chromium and playwright-core). Not in the sanitizer build: it tests the
+# page, not memory, and takes half a minute of real time.
+if(NOT BREATHCAM_SANITIZE)
+  find_program(NODE node)
+  if(NODE AND EXISTS /usr/bin/chromium AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/dashboard/node_modules/playwright-core)
+    add_test(NAME dashboard.chromium
+             COMMAND ${NODE} dashboard_test.mjs $<TARGET_FILE:breathcam> ${CMAKE_BINARY_DIR}/test-artifacts
+             WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/dashboard)
+    set_tests_properties(dashboard.chromium PROPERTIES TIMEOUT 180)
+  else()
+    message(WARNING "dashboard.chromium test not added: needs node, /usr/bin/chromium and "
+                    "tests/dashboard/node_modules (scripts/test.sh installs them)")
+  endif()
+endif()
+
+breathcam_test(app_tests
+  SOURCES app/dashboard_test.cpp
+  LIBS breathcam::dashboard PkgConfig::HTTPLIB)

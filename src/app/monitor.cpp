@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "app/commands.h"
+#include "app/dashboard.h"
 #include "app/pipeline.h"
 #include "breath/breath_monitor.h"
 #include "calib/calibrate.h"
@@ -35,6 +36,8 @@ struct MonitorArgs {
   double duration_s = 90;  // sim: sources
   uint64_t seed = 1;       // sim: sources
   double fps = 30;         // sim: sources
+  std::string http, http_token;
+  double http_linger_s = 0;
   BreathMonitorOptions monitor;
   PipelineOptions pipeline;
 };
@@ -120,7 +123,7 @@ struct Opened {
   std::shared_ptr<void> keep;  // owns what make_source refers to
 };
 
-Opened open_source(const MonitorArgs& a) {
+Opened open_source(const MonitorArgs& a, Dashboard* dash) {
   Opened o;
   const std::string sim_prefix = "sim:";
   if (a.source.rfind(sim_prefix, 0) == 0) {
@@ -146,6 +149,7 @@ Opened open_source(const MonitorArgs& a) {
       o.rig = read_rig(a.rig);
     } else {
       // No rig: calibrate from the preset's simulated board session, as `demo` does.
+      if (dash) dash->status("calibrating from the simulated board");
       const sim::SimulatedSession calib(preset->sessions[0].spec);
       auto src = calib.frame_source();
       o.rig = calibrate(*src, preset->board, {}).rig;
@@ -181,8 +185,18 @@ Opened open_source(const MonitorArgs& a) {
 void run(const MonitorArgs& a) {
   if (a.pipeline.method != "heightfield")
     throw Error("monitor: only --method heightfield runs live (poisson takes about 1 s a sample)");
-  Opened src = open_source(a);
+  // The page comes up first, so a browser can wait through calibration and the ROI search.
+  std::unique_ptr<Dashboard> dash;
+  if (!a.http.empty()) {
+    DashboardOptions d = parse_http_address(a.http);
+    d.token = a.http_token;
+    dash = std::make_unique<Dashboard>(d);
+    std::printf("dashboard: %s\n", dash->url().c_str());
+    std::fflush(stdout);
+  }
+  Opened src = open_source(a, dash.get());
   if (!src.roi) {
+    if (dash) dash->status("finding the ROI");
     std::fprintf(stderr,
                  "monitor: no ROI given: looking for the breathing torso in the first %.0f s "
                  "of the stream (as fast as it can, before monitoring starts)…\n",
@@ -215,9 +229,12 @@ void run(const MonitorArgs& a) {
   auto handle = [&](const std::vector<MonitorEvent>& evs) {
     for (const auto& e : evs) {
       print_event(e);
-      log(event_json(e));
+      const json j = event_json(e);
+      log(j);
+      if (dash) dash->event(j.dump());
     }
   };
+  if (dash) dash->status("monitoring " + src.label);
   auto volume_warnings = [&](double t) {
     const auto w = stage.warnings();
     for (; warnings_seen < w.size(); ++warnings_seen) {
@@ -241,6 +258,7 @@ void run(const MonitorArgs& a) {
     for (const auto& s : samples) {
       latency_ms.push_back(
           std::chrono::duration<double, std::milli>(Clock::now() - arrived).count());
+      if (dash) dash->sample(s);
       handle(monitor.push(s));
     }
     if (samples.empty()) handle(monitor.tick(f->t_s));
@@ -284,10 +302,19 @@ void run(const MonitorArgs& a) {
                     {"p99", percentile(latency_ms, 99)},
                     {"max", percentile(latency_ms, 100)}}}};
   log(summary);
+  if (dash) {
+    dash->event(summary.dump());
+    dash->status("ended: " + src.label);
+  }
   std::printf("events: %s\n", events_path.string().c_str());
   if (!a.out.empty()) {
     write_pipeline_outputs(a.out, src.label, a.pipeline, res);
     std::printf("wrote %s: volume.csv, report.json, volume.svg, roi.json\n", a.out.c_str());
+  }
+  if (dash && a.http_linger_s > 0) {
+    std::printf("dashboard stays up for %.0f s: %s\n", a.http_linger_s, dash->url().c_str());
+    std::fflush(stdout);
+    std::this_thread::sleep_for(std::chrono::duration<double>(a.http_linger_s));
   }
 }
 
@@ -328,6 +355,14 @@ void add_monitor_command(CLI::App& app) {
   cmd->add_option("--fps", a->fps, "sim: sources: frame rate, Hz")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  cmd->add_option("--http", a->http,
+                  "Serve the live dashboard at HOST:PORT (e.g. 127.0.0.1:8080; port 0: any)");
+  cmd->add_option("--http-token", a->http_token,
+                  "Required to listen beyond loopback; open the page with ?token=…");
+  cmd->add_option("--http-linger", a->http_linger_s,
+                  "Keep the dashboard up this long after the stream ends, s")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   add_pipeline_flags(cmd, a->pipeline);
   a->pipeline.progress = false;
   cmd->callback([a] { run(*a); });

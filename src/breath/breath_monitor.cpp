@@ -113,10 +113,10 @@ std::vector<MonitorEvent> BreathMonitor::push(const VolumeSample& s) {
     else
       motion_.push_back({s.t_s - o_.motion_window_s, s.t_s});
     last_motion_ = s.t_s;
-    raise(
-        "motion", s.t_s,
-        fmt("motion artefact: the volume moved %.0f mL within %.1f s", hi - lo, o_.motion_window_s),
-        out);
+    raise("motion", s.t_s,
+          fmt("the volume moved %.0f mL within %.1f s: motion, not breathing", hi - lo,
+              o_.motion_window_s),
+          out);
   } else if (s.t_s - last_motion_ > o_.motion_hold_s) {
     clear("motion", s.t_s, fmt("no motion for %.0f s", o_.motion_hold_s), out);
   }
@@ -145,13 +145,12 @@ std::vector<MonitorEvent> BreathMonitor::finish() {
 void BreathMonitor::check_timers(double t, std::vector<MonitorEvent>& out) {
   if (curve_.empty()) return;
   if (t - curve_.back().t_s > o_.signal_lost_s)
-    raise("signal_lost", t, fmt("signal lost: no volume sample for %.1f s", t - curve_.back().t_s),
-          out);
+    raise("signal_lost", t, fmt("no volume sample for %.1f s", t - curve_.back().t_s), out);
   const bool lost = std::find(alarms_.begin(), alarms_.end(), "signal_lost") != alarms_.end();
   const double since =
       std::max(breaths_.empty() ? curve_.front().t_s : breaths_.back().t_end_s, signal_back_);
   if (!lost && t - since > o_.apnea_s)
-    raise("apnea", t, fmt("apnea: no breath for %.1f s (since t = %.1f s)", t - since, since), out);
+    raise("apnea", t, fmt("no breath for %.1f s (since t = %.1f s)", t - since, since), out);
 }
 
 void BreathMonitor::analyse(std::vector<MonitorEvent>& out, bool final) {

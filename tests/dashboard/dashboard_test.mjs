@@ -1,0 +1,115 @@
+// The monitor's dashboard, for real, in Debian's headless Chromium:
+// the page loads, its numbers change as breaths arrive, it recovers after a
+// reload (the browser disconnecting and reconnecting), a client that never
+// reads does not hold the monitor up, and the apnea alarm shows during the
+// simulated apnea. Saves a screenshot.
+//
+//   node dashboard_test.mjs BREATHCAM_BINARY OUT_DIR
+import { spawn } from "node:child_process";
+import { mkdirSync, readFileSync } from "node:fs";
+import net from "node:net";
+import { chromium } from "playwright-core";
+
+const [bin, outDir] = process.argv.slice(2);
+if (!bin || !outDir) {
+  console.error("usage: node dashboard_test.mjs BREATHCAM_BINARY OUT_DIR");
+  process.exit(2);
+}
+mkdirSync(outDir, { recursive: true });
+const port = 20000 + (process.pid % 20000);
+const url = `http://127.0.0.1:${port}/`;
+const roi = "0.06,-0.255,-0.02,0.36,-0.045,0.14"; // the simulator's infant, as cut by hand
+const eventsPath = `${outDir}/dashboard-events.jsonl`;
+
+// The simulated infant breathes on its own, then stops at t = 20 s for 25 s.
+const monitor = spawn(bin, ["monitor", "sim:apnea", "--duration", "34", "--fps", "15", "--realtime",
+  "--apnea-s", "6", "--roi", roi, "--http", `127.0.0.1:${port}`, "--http-linger", "30",
+  "--events", eventsPath], { stdio: ["ignore", "pipe", "inherit"] });
+let stdout = "";
+monitor.stdout.on("data", (d) => { stdout += d; });
+let failed = false;
+const check = (ok, what) => {
+  console.log(`${ok ? "ok  " : "FAIL"} ${what}`);
+  if (!ok) failed = true;
+};
+
+async function waitForServer() {
+  for (let k = 0; k < 100; ++k) {
+    try {
+      const r = await fetch(url + "health");
+      if (r.ok) return;
+    } catch {}
+    await new Promise((r) => setTimeout(r, 200));
+  }
+  throw new Error("the dashboard did not come up at " + url);
+}
+
+// A client that asks for the event stream and never reads it.
+function stalledClient() {
+  const s = net.connect(port, "127.0.0.1", () => {
+    s.write(`GET /events HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n`);
+    s.pause();
+  });
+  s.on("error", () => {});
+  return s;
+}
+
+const browser = await chromium.launch({
+  executablePath: "/usr/bin/chromium",
+  args: ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+    "--disable-background-networking", "--disable-component-update", "--disable-sync"],
+});
+try {
+  await waitForServer();
+  const stalled = stalledClient();
+  const page = await browser.newPage({ viewport: { width: 1100, height: 820 } });
+  await page.goto(url);
+  check((await page.title()).includes("breathcam"), "the page loads");
+  const breaths = () => page.evaluate(() => Number(document.getElementById("breaths").textContent));
+  await page.waitForFunction(() => Number(document.getElementById("breaths").textContent) >= 2,
+    null, { timeout: 40000 });
+  const n1 = await breaths();
+  const vt1 = await page.textContent("#vt");
+  check(/^\d+(\.\d)?$/.test(vt1), `Vt is a number (${vt1} mL)`);
+  await page.waitForFunction((n) => Number(document.getElementById("breaths").textContent) > n,
+    n1, { timeout: 20000 });
+  check(await breaths() > n1, `the numbers change as breaths arrive (${n1} → ${await breaths()})`);
+
+  // The browser goes away and comes back: it starts again from a snapshot.
+  await page.reload();
+  await page.waitForFunction(() => document.getElementById("vt").textContent !== "–",
+    null, { timeout: 10000 });
+  check(true, "figures back after a reload");
+  check(await page.textContent("#conn") === "live", "connected after the reload");
+
+  await page.waitForFunction(() => {
+    const a = document.getElementById("alarm");
+    return a.classList.contains("active") && a.textContent.includes("APNEA");
+  }, null, { timeout: 40000 });
+  const alarm = await page.textContent("#alarm");
+  check(/APNEA since \d\d:\d\d:\d\d \(t = \d+\.\d s\)/.test(alarm), `apnea alarm shown: ${alarm}`);
+  const curveDrawn = await page.evaluate(() => {
+    const c = document.getElementById("plot");
+    const g = c.getContext("2d").getImageData(0, 0, c.width, c.height).data;
+    let blue = 0;
+    for (let i = 0; i < g.length; i += 4) if (g[i + 2] > 200 && g[i] < 120) ++blue;
+    return blue;
+  });
+  check(curveDrawn > 200, `the curve is drawn (${curveDrawn} curve pixels)`);
+  await page.screenshot({ path: `${outDir}/dashboard.png` });
+  console.log(`screenshot: ${outDir}/dashboard.png`);
+
+  // The monitor reached the end of its stream with the stalled client still connected.
+  for (let k = 0; k < 100 && !stdout.includes("end of stream"); ++k)
+    await new Promise((r) => setTimeout(r, 200));
+  check(stdout.includes("end of stream"), "the monitor was not held up by a client that never reads");
+  const events = readFileSync(eventsPath, "utf8").trim().split("\n").map((l) => JSON.parse(l));
+  check(events.some((e) => e.type === "alarm_raised" && e.alarm === "apnea"), "apnea in events.jsonl");
+  stalled.destroy();
+} catch (e) {
+  check(false, String(e));
+} finally {
+  await browser.close();
+  monitor.kill();
+}
+process.exit(failed ? 1 : 0);

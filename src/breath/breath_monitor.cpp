@@ -90,11 +90,28 @@ std::vector<MonitorEvent> BreathMonitor::push(const VolumeSample& s) {
   if (curve_.empty()) next_analysis_ = s.t_s + o_.analysis_every_s;
   curve_.push_back(s);
   t_ = s.t_s;
+  // The torso gone from the ROI (the patient left, or was moved out of it):
+  // the volume falls towards the bare mattress and stays there.
+  if (level_ > 0 && s.volume_ml < o_.empty_fraction * level_) {
+    if (empty_since_ < 0) empty_since_ = s.t_s;
+  } else if (level_ > 0 && s.volume_ml > 0.5 * (1 + o_.empty_fraction) * level_) {
+    empty_since_ = -1;
+  }
+  const bool empty = empty_since_ >= 0 && s.t_s - empty_since_ >= o_.signal_lost_s;
   // After a loss the apnea timer restarts: nothing is known of the gap.
   const bool was_lost = std::find(alarms_.begin(), alarms_.end(), "signal_lost") != alarms_.end();
-  if (was_lost || (curve_.size() >= 2 && s.t_s - curve_[curve_.size() - 2].t_s > o_.signal_lost_s))
-    signal_back_ = s.t_s;
-  clear("signal_lost", s.t_s, "volume samples again", out);
+  if (empty) {
+    raise("signal_lost", s.t_s,
+          fmt("the volume fell to %.0f mL from %.0f mL: nothing in the ROI (has the patient "
+              "left it?)",
+              s.volume_ml, level_),
+          out);
+  } else if (empty_since_ < 0) {
+    if (was_lost ||
+        (curve_.size() >= 2 && s.t_s - curve_[curve_.size() - 2].t_s > o_.signal_lost_s))
+      signal_back_ = s.t_s;
+    clear("signal_lost", s.t_s, "volume samples from the torso again", out);
+  }
 
   // Motion: the curve's range over the last motion_window_s against what a
   // breath can do.
@@ -198,6 +215,13 @@ void BreathMonitor::analyse(std::vector<MonitorEvent>& out, bool final) {
     seen_peak_ = b.t_peak_s;
     breaths_.push_back(b);
     update_figures();
+    // The torso's level: the median volume of the recent curve, once a torso
+    // is clearly there (far above a breath's size).
+    std::vector<double> v;
+    for (auto it = at_or_after(curve_, now - 10); it != curve_.end(); ++it)
+      v.push_back(it->volume_ml);
+    const double level = median(v);
+    if (level > 5 * b.vt_ml) level_ = level;
     MonitorEvent e;
     e.kind = MonitorEvent::Kind::Breath;
     e.t_s = b.t_end_s;

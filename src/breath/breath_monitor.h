@@ -19,6 +19,9 @@ struct BreathMonitorOptions {
   double analysis_span_s = 30;     ///< the recent curve re-analysed at each step, s
   double analysis_every_s = 0.25;  ///< re-analysis interval, s of stream time
   double signal_lost_s = 2;        ///< no volume sample for this long: the signal is lost
+  /// …as when the volume stays under this share of the torso's level (its
+  /// recent median) that long: nothing in the ROI.
+  double empty_fraction = 0.5;
   /// A volume change within motion_window_s larger than this × the median of
   /// the last 20 breaths is motion, not breathing (judged once 3 are known).
   double motion_factor = 3;
@@ -87,6 +90,8 @@ class BreathMonitor {
   double last_motion_ = -1e300;
   double seen_peak_ = -1e300;    ///< latest breath emitted or rejected
   double signal_back_ = -1e300;  ///< when samples last came back after a loss
+  double level_ = 0;             ///< the torso's volume level (median), mL; 0: not known
+  double empty_since_ = -1;      ///< the volume under empty_fraction × level_ since then
   double t_ = 0;
 };
 

@@ -132,6 +132,27 @@ TEST(BreathMonitor, SignalLostWhileNoSamplesArrive) {
   EXPECT_NEAR(back[0].t_s, 50, 0.1);
 }
 
+// The patient leaves the ROI: the volume falls to the bare mattress's and
+// stays there. Signal lost (not apnea, not breaths); back when the torso is.
+TEST(BreathMonitor, TorsoLeavingTheRoiIsSignalLost) {
+  const auto c = ventilator(50, 40, 0.5, 0.15, 70);
+  auto curve = sample(c, 70, 30, 1.0, 7);
+  for (auto& s : curve)
+    if (s.t_s > 30 && s.t_s < 55)  // no torso: the noise around 20 mL of bedding
+      s.volume_ml = 20 + (s.volume_ml - 1000 - c.volume_ml(s.t_s));
+  BreathMonitor m;
+  const Events r = stream(m, curve);
+  const auto lost = r.of(MonitorEvent::Kind::AlarmRaised, "signal_lost");
+  ASSERT_EQ(lost.size(), 1u);
+  EXPECT_NEAR(lost[0].t_s, 32, 0.2);
+  const auto back = r.of(MonitorEvent::Kind::AlarmCleared, "signal_lost");
+  ASSERT_EQ(back.size(), 1u);
+  EXPECT_NEAR(back[0].t_s, 55, 0.2);
+  EXPECT_TRUE(r.of(MonitorEvent::Kind::AlarmRaised, "apnea").empty());
+  for (const auto& b : m.breaths())
+    EXPECT_FALSE(b.t_peak_s > 31 && b.t_peak_s < 55) << "breath at " << b.t_peak_s;
+}
+
 TEST(BreathMonitor, DuplicatedAndLateSamplesAreIgnored) {
   BreathMonitor m;
   m.push({1.0, 100});

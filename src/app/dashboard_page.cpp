@@ -67,7 +67,8 @@ function showFigures(f) {
 function showAlarms() {
   const el = $("alarm"), names = Object.keys(alarms);
   if (names.length === 0) { el.className = ""; el.textContent = "No alarm"; return; }
-  el.className = "active" + (names.length === 1 && names[0] === "motion" ? " motion" : "");
+  // Red for the patient (apnea, signal lost); amber where only the measurement suffers.
+  el.className = "active" + (names.every(n => n === "motion" || n === "camera_lost") ? " motion" : "");
   el.textContent = names.map(n => n.toUpperCase().replace("_", " ") + " since " + alarms[n].wall_time +
     " (t = " + fmt(alarms[n].t_s, 1) + " s): " + (alarms[n].message || "")).join("  ·  ");
 }

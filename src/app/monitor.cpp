@@ -247,6 +247,7 @@ void run(const MonitorArgs& a) {
     }
   };
   int64_t frames = 0;
+  std::vector<std::string> cameras_stopped;
   while (auto f = source->next()) {
     if (!t0) t0 = f->t_s;
     if (a.realtime)
@@ -263,6 +264,17 @@ void run(const MonitorArgs& a) {
     }
     if (samples.empty()) handle(monitor.tick(f->t_s));
     volume_warnings(f->t_s);
+    // A camera left out is an alarm while the others carry the monitoring.
+    const auto stopped = stage.cameras_stopped();
+    if (stopped != cameras_stopped) {
+      std::string names;
+      for (const auto& n : stopped) names += (names.empty() ? "" : ", ") + n;
+      handle(monitor.set_alarm("camera_lost", !stopped.empty(), f->t_s,
+                               stopped.empty() ? "every camera is sending again"
+                                               : names + " stopped sending frames; monitoring "
+                                                         "goes on with the others"));
+      cameras_stopped = stopped;
+    }
   }
   for (const auto& s : stage.finish()) handle(monitor.push(s));
   handle(monitor.finish());

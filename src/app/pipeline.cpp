@@ -217,6 +217,10 @@ std::vector<std::string> HeightfieldStage::cameras_used() const {
   return volume_->cameras_used();
 }
 
+std::vector<std::string> HeightfieldStage::cameras_stopped() const {
+  return volume_->cameras_stopped();
+}
+
 double HeightfieldStage::mean_coverage() const {
   return samples_.empty() ? 0.0 : coverage_sum_ / samples_.size();
 }

@@ -57,6 +57,7 @@ class HeightfieldStage {
   /// The volume stage's warnings (stopped cameras, …) and the dropped samples'.
   std::vector<std::string> warnings() const;
   std::vector<std::string> cameras_used() const;
+  std::vector<std::string> cameras_stopped() const;  ///< left out now
   double mean_coverage() const;
 
  private:

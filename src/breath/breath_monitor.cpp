@@ -153,6 +153,16 @@ std::vector<MonitorEvent> BreathMonitor::tick(double t) {
   return out;
 }
 
+std::vector<MonitorEvent> BreathMonitor::set_alarm(const std::string& alarm, bool active, double t,
+                                                   const std::string& message) {
+  std::vector<MonitorEvent> out;
+  if (active)
+    raise(alarm, t, message, out);
+  else
+    clear(alarm, t, message, out);
+  return out;
+}
+
 std::vector<MonitorEvent> BreathMonitor::finish() {
   std::vector<MonitorEvent> out;
   analyse(out, true);

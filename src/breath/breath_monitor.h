@@ -60,6 +60,10 @@ class BreathMonitor {
   std::vector<MonitorEvent> tick(double t_s);
   /// End of the stream: breaths still waiting for confirmation are emitted.
   std::vector<MonitorEvent> finish();
+  /// An alarm the caller detects itself (e.g. "camera_lost" from the volume
+  /// stage): raised when `active` turns true, cleared when it turns false.
+  std::vector<MonitorEvent> set_alarm(const std::string& alarm, bool active, double t_s,
+                                      const std::string& message);
 
   /// The whole curve so far, and its analysis by analyse_breaths(): what
   /// `process` reports for the same samples.

@@ -45,6 +45,8 @@ class HeightfieldVolume {
   const std::vector<std::string>& warnings() const { return clock_.warnings(); }
   /// Cameras that contributed at least one frame.
   std::vector<std::string> cameras_used() const { return clock_.cameras_used(); }
+  /// Cameras left out now because they stopped sending.
+  std::vector<std::string> cameras_stopped() const { return clock_.cameras_stopped(); }
   /// Called for every sample as it is computed, with that sample's fused grid
   /// (holes filled) and the share of the ROI's cells some camera measured
   /// (before hole filling). push() may return several samples at once; only

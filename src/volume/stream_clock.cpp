@@ -41,6 +41,13 @@ bool StreamClock::ready(double t) const {
   return true;
 }
 
+std::vector<std::string> StreamClock::cameras_stopped() const {
+  std::vector<std::string> out;
+  for (size_t c = 0; c < cams_.size(); ++c)
+    if (cams_[c].stopped) out.push_back(names_[c]);
+  return out;
+}
+
 std::vector<std::string> StreamClock::cameras_used() const {
   std::vector<std::string> out;
   for (size_t c = 0; c < cams_.size(); ++c)

@@ -25,6 +25,8 @@ class StreamClock {
   const std::vector<std::string>& warnings() const { return warnings_; }
   /// Cameras that sent at least one frame.
   std::vector<std::string> cameras_used() const;
+  /// Cameras left out now (they stopped sending).
+  std::vector<std::string> cameras_stopped() const;
 
  private:
   struct Camera {

@@ -57,7 +57,7 @@ cmp -s "$dir/mon-p/report.json" "$dir/mon-m/report.json" && cmp -s "$dir/mon-p/v
 grep -q '"type":"breath"' "$dir/mon-m/events.jsonl" && grep -q '"type":"summary"' "$dir/mon-m/events.jsonl" && echo "ok   monitor-events" || { echo "FAIL monitor-events"; fail=1; }
 # A camera that stops mid-run: the monitor carries on with the other and says so.
 head -n 62 "$dir/mon/exp10/cam1/depth.txt" > "$dir/d.txt" && mv "$dir/d.txt" "$dir/mon/exp10/cam1/depth.txt"
-check monitor-camera-stops 0 "warning: cam1 stopped sending frames" -- "$bin" monitor "$dir/mon/exp10" --rig "$dir/mon/exp10/truth/rig.json" --roi $roi10 --events "$dir/stop.jsonl"
+check monitor-camera-stops 0 "ALARM camera_lost: cam1 stopped sending frames" -- "$bin" monitor "$dir/mon/exp10" --rig "$dir/mon/exp10/truth/rig.json" --roi $roi10 --events "$dir/stop.jsonl"
 grep -q '"type":"breath","t_s":[67]' "$dir/stop.jsonl" && echo "ok   monitor-breaths-after-stop" || { echo "FAIL monitor-breaths-after-stop"; fail=1; }
 check monitor-no-rig 1 "--rig RIG.json is required" -- "$bin" monitor "$dir/mon/exp10" -o "$dir/mon-x"
 check monitor-poisson 1 "only --method heightfield" -- "$bin" monitor "$dir/mon/exp10" --rig "$dir/mon/exp10/truth/rig.json" --method poisson

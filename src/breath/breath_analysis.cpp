@@ -7,24 +7,16 @@
 #include <cstdio>
 #include <limits>
 
+#include "breath/detail/format.h"
+#include "breath/detail/median.h"
 #include "io/error.h"
 
 namespace breathcam {
 
 namespace {
 
-double median(std::vector<double> x) {
-  if (x.empty()) return 0;
-  const size_t m = x.size() / 2;
-  std::nth_element(x.begin(), x.begin() + m, x.end());
-  return x[m];
-}
-
-std::string fmt(const char* f, double a, double b = 0) {
-  char buf[200];
-  std::snprintf(buf, sizeof buf, f, a, b);
-  return buf;
-}
+using detail::fmt;
+using detail::median;
 
 // The curve on a uniform grid at its median sample interval (linear interpolation).
 struct Uniform {
@@ -204,9 +196,10 @@ Refined refine_window(const std::vector<VolumeSample>& curve, double ta, double 
   scan(std::max(lo, best_x - 1), std::min(hi, best_x + 1), 0.1);
   fit(best_x);
   double x = best_x, v = p[0];
-  auto vertex = [&](double b, double c, double lo, double hi) {
+  // An arm's vertex (slope b, curvature c at the knot) inside (from, to) of the knot.
+  auto vertex = [&](double b, double c, double from, double to) {
     const double xv = -b / (2 * c);
-    if (xv > lo && xv < hi) x = best_x + xv, v = p[0] + b * xv + c * xv * xv;
+    if (xv > from && xv < to) x = best_x + xv, v = p[0] + b * xv + c * xv * xv;
   };
   if (sign * p[3] > 0 && sign * p[4] < 0)
     vertex(p[3], p[4], 0, xs[m - 1] - best_x);
@@ -259,9 +252,9 @@ BreathSummary analyse_breaths(const std::vector<VolumeSample>& curve, const Brea
   }
   r.noise_ml = median(d2) / 0.6745;
   // … and σ after the detection smoothing: σ times the kernel's L2 norm.
-  std::vector<double> kernel(4 * hs + 1, 0.0), delta(4 * hs + 1, 0.0);
+  std::vector<double> delta(4 * hs + 1, 0.0);
   delta[2 * hs] = 1;
-  kernel = smooth(delta, hs);
+  const std::vector<double> kernel = smooth(delta, hs);
   double w2 = 0;
   for (double w : kernel) w2 += w * w;
   const double smoothed_sigma = r.noise_ml * std::sqrt(w2);
@@ -320,7 +313,7 @@ BreathSummary analyse_breaths(const std::vector<VolumeSample>& curve, const Brea
   }
   // Each extremum again, on a fixed window between its neighbours, set by
   // levels of the smoothed curve. A trough's window runs from where the
-  // previous expiration is 90 % done to the middle of the rise; a peak's from
+  // previous expiration is 97 % done to the middle of the rise; a peak's from
   // the middle of the rise to where the fall is 30 % done (short, because an
   // expiration falls fastest there and the arms are quadratic).
   const int n_u = static_cast<int>(u.v.size());

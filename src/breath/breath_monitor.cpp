@@ -2,25 +2,17 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <limits>
+
+#include "breath/detail/format.h"
+#include "breath/detail/median.h"
 
 namespace breathcam {
 
 namespace {
 
-std::string fmt(const char* f, double a, double b = 0) {
-  char buf[256];
-  std::snprintf(buf, sizeof buf, f, a, b);
-  return buf;
-}
-
-double median(std::vector<double> x) {
-  if (x.empty()) return 0;
-  const size_t m = x.size() / 2;
-  std::nth_element(x.begin(), x.begin() + m, x.end());
-  return x[m];
-}
+using detail::fmt;
+using detail::median;
 
 // First sample at or after t.
 std::vector<VolumeSample>::const_iterator at_or_after(const std::vector<VolumeSample>& c,
@@ -55,6 +47,10 @@ std::vector<std::string> BreathMonitor::active_alarms() const {
   return alarms_;
 }
 
+bool BreathMonitor::is_active(const std::string& alarm) const {
+  return std::find(alarms_.begin(), alarms_.end(), alarm) != alarms_.end();
+}
+
 namespace {
 MonitorEvent alarm_event(MonitorEvent::Kind kind, const std::string& alarm, double t,
                          const std::string& message, const RollingFigures& figures) {
@@ -70,7 +66,7 @@ MonitorEvent alarm_event(MonitorEvent::Kind kind, const std::string& alarm, doub
 
 void BreathMonitor::raise(const std::string& alarm, double t, const std::string& message,
                           std::vector<MonitorEvent>& out) {
-  if (std::find(alarms_.begin(), alarms_.end(), alarm) != alarms_.end()) return;
+  if (is_active(alarm)) return;
   alarms_.push_back(alarm);
   out.push_back(alarm_event(MonitorEvent::Kind::AlarmRaised, alarm, t, message, figures_));
 }
@@ -99,7 +95,7 @@ std::vector<MonitorEvent> BreathMonitor::push(const VolumeSample& s) {
   }
   const bool empty = empty_since_ >= 0 && s.t_s - empty_since_ >= o_.signal_lost_s;
   // After a loss the apnea timer restarts: nothing is known of the gap.
-  const bool was_lost = std::find(alarms_.begin(), alarms_.end(), "signal_lost") != alarms_.end();
+  const bool was_lost = is_active("signal_lost");
   if (empty) {
     raise("signal_lost", s.t_s,
           fmt("the volume fell to %.0f mL from %.0f mL: nothing in the ROI (has the patient "
@@ -114,13 +110,9 @@ std::vector<MonitorEvent> BreathMonitor::push(const VolumeSample& s) {
   }
 
   // Motion: the curve's range over the last motion_window_s against what a
-  // breath can do.
-  std::vector<double> vts;
-  for (size_t k = breaths_.size() > 20 ? breaths_.size() - 20 : 0; k < breaths_.size(); ++k)
-    vts.push_back(breaths_[k].vt_ml);
-  // Until three breaths are known there is no scale to judge motion by.
-  const double limit =
-      vts.size() >= 3 ? o_.motion_factor * median(vts) : std::numeric_limits<double>::infinity();
+  // breath can do. Until three breaths are known there is no scale to judge by.
+  const double limit = recent_vt_ml_ > 0 ? o_.motion_factor * recent_vt_ml_
+                                         : std::numeric_limits<double>::infinity();
   double lo = s.volume_ml, hi = s.volume_ml;
   for (auto it = at_or_after(curve_, s.t_s - o_.motion_window_s); it != curve_.end(); ++it)
     lo = std::min(lo, it->volume_ml), hi = std::max(hi, it->volume_ml);
@@ -173,7 +165,7 @@ void BreathMonitor::check_timers(double t, std::vector<MonitorEvent>& out) {
   if (curve_.empty()) return;
   if (t - curve_.back().t_s > o_.signal_lost_s)
     raise("signal_lost", t, fmt("no volume sample for %.1f s", t - curve_.back().t_s), out);
-  const bool lost = std::find(alarms_.begin(), alarms_.end(), "signal_lost") != alarms_.end();
+  const bool lost = is_active("signal_lost");
   const double since =
       std::max(breaths_.empty() ? curve_.front().t_s : breaths_.back().t_end_s, signal_back_);
   if (!lost && t - since > o_.apnea_s)
@@ -201,14 +193,9 @@ void BreathMonitor::analyse(std::vector<MonitorEvent>& out, bool final) {
     // A window that is mostly a pause lowers the detection threshold to its
     // noise; whole recordings hold breaths to 0.4 × the median amplitude, so
     // live ones are held to a share of the recent breaths.
-    if (breaths_.size() >= 3) {
-      std::vector<double> vts;
-      for (size_t j = breaths_.size() > 20 ? breaths_.size() - 20 : 0; j < breaths_.size(); ++j)
-        vts.push_back(breaths_[j].vt_ml);
-      if (b.vt_ml < o_.breath.min_prominence_fraction * median(vts)) {
-        seen_peak_ = b.t_peak_s;
-        continue;
-      }
+    if (b.vt_ml < o_.breath.min_prominence_fraction * recent_vt_ml_) {
+      seen_peak_ = b.t_peak_s;
+      continue;
     }
     bool moved = false;
     for (const auto& [a, z] : motion_) moved = moved || (b.t_start_s < z + 1 && b.t_end_s > a - 1);
@@ -225,6 +212,12 @@ void BreathMonitor::analyse(std::vector<MonitorEvent>& out, bool final) {
     seen_peak_ = b.t_peak_s;
     breaths_.push_back(b);
     update_figures();
+    if (breaths_.size() >= 3) {
+      std::vector<double> vts;
+      for (size_t j = breaths_.size() > 20 ? breaths_.size() - 20 : 0; j < breaths_.size(); ++j)
+        vts.push_back(breaths_[j].vt_ml);
+      recent_vt_ml_ = median(vts);
+    }
     // The torso's level: the median volume of the recent curve, once a torso
     // is clearly there (far above a breath's size).
     std::vector<double> v;

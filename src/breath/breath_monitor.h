@@ -83,6 +83,7 @@ class BreathMonitor {
   void clear(const std::string& alarm, double t, const std::string& message,
              std::vector<MonitorEvent>& out);
   void update_figures();
+  bool is_active(const std::string& alarm) const;
 
   BreathMonitorOptions o_;
   std::vector<VolumeSample> curve_;
@@ -92,6 +93,7 @@ class BreathMonitor {
   RollingFigures figures_;
   double next_analysis_ = 0;
   double last_motion_ = -1e300;
+  double recent_vt_ml_ = 0;      ///< median Vt of the last 20 breaths, once 3 are known; else 0
   double seen_peak_ = -1e300;    ///< latest breath emitted or rejected
   double signal_back_ = -1e300;  ///< when samples last came back after a loss
   double level_ = 0;             ///< the torso's volume level (median), mL; 0: not known

@@ -1,0 +1,16 @@
+#pragma once
+// Internal to breath: the median the analysis and the monitor both use.
+#include <algorithm>
+#include <vector>
+
+namespace breathcam::detail {
+
+/// Upper median (the element at n/2 once sorted); 0 for none.
+inline double median(std::vector<double> x) {
+  if (x.empty()) return 0;
+  const size_t m = x.size() / 2;
+  std::nth_element(x.begin(), x.begin() + m, x.end());
+  return x[m];
+}
+
+}  // namespace breathcam::detail

@@ -165,18 +165,12 @@ Opened open_source(const MonitorArgs& a, Dashboard* dash) {
     if (a.rig.empty()) throw Error("monitor " + a.source + ": --rig RIG.json is required");
     o.rig = read_rig(a.rig);
     o.label = a.source;
-    o.make_source = [session] {
-      SessionSourceOptions so;
-      so.load_ir = false;
-      return open_session_source(*session, so);
-    };
+    o.make_source = session_depth_frames(*session);  // `keep` holds the session
     if (session->roi) o.roi = *session->roi, o.roi_from = "session.json";
     o.keep = session;
   }
   if (!a.roi.empty()) {
-    if (a.roi.size() != 6)
-      throw Error("--roi: give six numbers xmin,ymin,zmin,xmax,ymax,zmax (metres, world frame)");
-    o.roi = Roi{{a.roi[0], a.roi[1], a.roi[2]}, {a.roi[3], a.roi[4], a.roi[5]}};
+    o.roi = parse_roi_flag(a.roi);
     o.roi_from = "--roi";
   }
   return o;

@@ -173,6 +173,23 @@ std::string roi_flag(const Roi& r) {
   return buf;
 }
 
+Roi parse_roi_flag(const std::vector<double>& v) {
+  if (v.size() != 6)
+    throw Error("--roi: give six numbers xmin,ymin,zmin,xmax,ymax,zmax (metres, world frame)");
+  const Roi roi{{v[0], v[1], v[2]}, {v[3], v[4], v[5]}};
+  if (!(roi.min.array() < roi.max.array()).all())
+    throw Error("--roi: min must be below max on every axis");
+  return roi;
+}
+
+SourceFactory session_depth_frames(const Session& session) {
+  return [&session] {
+    SessionSourceOptions so;
+    so.load_ir = false;
+    return open_session_source(session, so);
+  };
+}
+
 HeightfieldStage::HeightfieldStage(const std::vector<CameraInfo>& cameras, const Rig& rig,
                                    const Roi& roi, const PipelineOptions& a,
                                    const std::string& out_dir)

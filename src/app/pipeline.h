@@ -82,6 +82,12 @@ void write_pipeline_outputs(const std::string& out_dir, const std::string& label
                             const PipelineOptions& options, const PipelineResult& result);
 void print_pipeline_summary(const PipelineOptions& options, const PipelineResult& result);
 std::string roi_flag(const Roi& roi);
+/// The --roi flag's six numbers (xmin,ymin,zmin,xmax,ymax,zmax, m) as a box;
+/// throws Error unless there are six and min < max on every axis.
+Roi parse_roi_flag(const std::vector<double>& values);
+/// A session's depth frames (no IR or colour): the source process, validate
+/// and monitor read. `session` must outlive the factory.
+SourceFactory session_depth_frames(const Session& session);
 /// --method and the methods' flags, shared by the commands that process.
 void add_pipeline_flags(CLI::App* cmd, PipelineOptions& o, bool with_method = true);
 

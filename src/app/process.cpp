@@ -27,11 +27,7 @@ void run(const ProcessArgs& a) {
   std::optional<Roi> roi;
   std::string roi_from;
   if (!a.roi.empty()) {
-    if (a.roi.size() != 6)
-      throw Error("--roi: give six numbers xmin,ymin,zmin,xmax,ymax,zmax (metres, world frame)");
-    roi = Roi{{a.roi[0], a.roi[1], a.roi[2]}, {a.roi[3], a.roi[4], a.roi[5]}};
-    if (!(roi->min.array() < roi->max.array()).all())
-      throw Error("--roi: min must be below max on every axis");
+    roi = parse_roi_flag(a.roi);
     roi_from = "--roi";
   } else if (session.roi) {
     roi = *session.roi;
@@ -44,12 +40,8 @@ void run(const ProcessArgs& a) {
       std::fprintf(stderr, "process: warning: rig camera %s is not in the session; ignored\n",
                    name.c_str());
   }
-  auto make_source = [&session] {
-    SessionSourceOptions so;
-    so.load_ir = false;
-    return open_session_source(session, so);
-  };
-  PipelineResult r = run_pipeline(make_source, rig, roi, a.pipeline, a.session, a.out);
+  PipelineResult r =
+      run_pipeline(session_depth_frames(session), rig, roi, a.pipeline, a.session, a.out);
   if (!roi_from.empty()) r.roi_from = roi_from;
   std::printf("roi (%s): %s  (x %.3f…%.3f, y %.3f…%.3f, z %.3f…%.3f m)\n", r.roi_from.c_str(),
               roi_flag(r.roi).c_str(), r.roi.min.x(), r.roi.max.x(), r.roi.min.y(), r.roi.max.y(),

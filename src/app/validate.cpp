@@ -97,14 +97,9 @@ void run(const ValidateArgs& a) {
         const Session s = open_session(sessions[k].string());
         row.reference = s.reference;
         if (row.reference) row.paper = paper_row_for(row.name, *row.reference);
-        auto make_source = [&s] {
-          SessionSourceOptions so;
-          so.load_ir = false;
-          return open_session_source(s, so);
-        };
         const fs::path sout = out / method / row.name;
-        const PipelineResult r =
-            run_pipeline(make_source, rig, s.roi, po, sessions[k].string(), sout.string());
+        const PipelineResult r = run_pipeline(session_depth_frames(s), rig, s.roi, po,
+                                              sessions[k].string(), sout.string());
         write_pipeline_outputs(sout.string(), sessions[k].string(), po, r);
         row.result = r.breaths;
       } catch (const std::exception& e) {

@@ -15,3 +15,8 @@ target_link_libraries(volume_bench PRIVATE breathcam::volume breathcam::sim benc
 add_executable(poisson_bench poisson_bench.cpp)
 target_include_directories(poisson_bench PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(poisson_bench PRIVATE breathcam::volume breathcam::sim Open3D::Open3D benchmark::benchmark benchmark::benchmark_main)
+
+# Not a Google Benchmark: breath detection under noise, drift and movement (issue 11).
+add_executable(breath_sweep breath_sweep.cpp)
+target_include_directories(breath_sweep PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(breath_sweep PRIVATE breathcam::breath breathcam::sim Threads::Threads)

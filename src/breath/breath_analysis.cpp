@@ -7,8 +7,12 @@
 #include <cstdio>
 #include <limits>
 
+#include "breath/detail/detection.h"
 #include "breath/detail/format.h"
 #include "breath/detail/median.h"
+#include "breath/detail/summary.h"
+#include "breath/detail/uniform.h"
+#include "breath/sample_noise.h"
 #include "io/error.h"
 
 namespace breathcam {
@@ -18,77 +22,9 @@ namespace {
 using detail::fmt;
 using detail::median;
 
-// The curve on a uniform grid at its median sample interval (linear interpolation).
-struct Uniform {
-  double t0 = 0, dt = 0;
-  std::vector<double> v;
-  double t(double i) const { return t0 + i * dt; }
-};
-
-Uniform resample(const std::vector<VolumeSample>& c) {
-  std::vector<double> d;
-  for (size_t k = 1; k < c.size(); ++k) d.push_back(c[k].t_s - c[k - 1].t_s);
-  Uniform u;
-  u.t0 = c.front().t_s;
-  u.dt = median(d);
-  const size_t n = static_cast<size_t>(std::floor((c.back().t_s - u.t0) / u.dt + 1e-9)) + 1;
-  u.v.resize(n);
-  size_t k = 0;
-  for (size_t i = 0; i < n; ++i) {
-    const double t = u.t(static_cast<double>(i));
-    while (k + 2 < c.size() && c[k + 1].t_s < t) ++k;
-    const double f = std::clamp((t - c[k].t_s) / (c[k + 1].t_s - c[k].t_s), 0.0, 1.0);
-    u.v[i] = c[k].volume_ml + f * (c[k + 1].volume_ml - c[k].volume_ml);
-  }
-  return u;
-}
-
-// Centred moving average of 2h + 1 samples, applied twice (a zero-phase triangle).
-std::vector<double> smooth(const std::vector<double>& x, int h) {
-  auto box = [h](const std::vector<double>& in) {
-    const int n = static_cast<int>(in.size());
-    std::vector<double> prefix(n + 1, 0.0), out(n);
-    for (int i = 0; i < n; ++i) prefix[i + 1] = prefix[i] + in[i];
-    for (int i = 0; i < n; ++i) {
-      const int a = std::max(0, i - h), b = std::min(n - 1, i + h);
-      out[i] = (prefix[b + 1] - prefix[a]) / (b - a + 1);
-    }
-    return out;
-  };
-  return box(box(x));
-}
-
-// Alternating troughs and peaks of s, each confirmed once s moves `delta` away
-// from it (Billauer's peakdet). Starts with a trough.
-struct Extremum {
-  int i;
-  bool peak;
-};
-std::vector<Extremum> alternating_extrema(const std::vector<double>& s, double delta) {
-  std::vector<Extremum> out;
-  double mn = std::numeric_limits<double>::infinity(), mx = -mn;
-  int mnpos = 0, mxpos = 0;
-  bool want_peak = false;  // first a trough
-  for (int i = 0; i < static_cast<int>(s.size()); ++i) {
-    if (s[i] > mx) mx = s[i], mxpos = i;
-    if (s[i] <= mn) mn = s[i], mnpos = i;  // the latest: where a flat baseline ends
-    if (want_peak && s[i] < mx - delta) {
-      out.push_back({mxpos, true});
-      mn = s[i], mnpos = i, want_peak = false;
-    } else if (!want_peak && s[i] > mn + delta) {
-      out.push_back({mnpos, false});
-      mx = s[i], mxpos = i, want_peak = true;
-    }
-  }
-  // The recording may end on the baseline after its last breath: that trough
-  // counts once the curve has fallen by delta from the last peak.
-  // It is where the curve first reaches that baseline, not the recording's end.
-  if (!want_peak && !out.empty() && out.back().peak && s[out.back().i] - mn > delta) {
-    while (mnpos > out.back().i && s[mnpos - 1] <= mn + 0.5 * delta) --mnpos;
-    out.push_back({mnpos, false});
-  }
-  return out;
-}
+using detail::Extremum;
+using detail::resample;
+using detail::Uniform;
 
 // An extremum placed between samples: a local fit of the unsmoothed curve.
 struct Refined {
@@ -208,13 +144,6 @@ Refined refine_window(const std::vector<VolumeSample>& curve, double ta, double 
   return {ta + x * dt, v, true};
 }
 
-// SD by the paper's equations 5, 8, 10: population SD (divided by N).
-double population_sd(const std::vector<double>& x, double mean) {
-  double s = 0;
-  for (double v : x) s += (v - mean) * (v - mean);
-  return std::sqrt(s / x.size());
-}
-
 }  // namespace
 
 double typical_breath_period(std::vector<double> periods) {
@@ -237,46 +166,33 @@ BreathSummary analyse_breaths(const std::vector<VolumeSample>& curve, const Brea
       throw Error("breath analysis: volume samples out of time order at t = " +
                   std::to_string(curve[k].t_s) + " s");
   const Uniform u = resample(curve);
+
+  r.noise_ml = sample_noise_sigma(curve);
+
+  // The typical rate first: it sets how much detection smooths.
+  r.spectral = estimate_rate(curve, o.rate);
+  const detail::Detection det = detail::detect_extrema(u, r.noise_ml, r.spectral, o);
+  // The fit windows follow a lightly smoothed copy (smooth_s), whatever the
+  // detection smoothed, so that heavy detection smoothing (low SNR) or its
+  // band-pass does not shape them.
   const int hs = std::max(1, static_cast<int>(std::lround(0.5 * o.smooth_s / u.dt)));
-  const std::vector<double> s = smooth(u.v, hs);
-
-  // Noise: a robust σ on the recorded samples, each one against the line
-  // through its neighbours (zero on straight stretches, so breaths barely enter
-  // it). For white noise the residual's variance is σ²(1 + a² + b²).
-  std::vector<double> d2;
-  for (size_t i = 1; i + 1 < curve.size(); ++i) {
-    const double span = curve[i + 1].t_s - curve[i - 1].t_s;
-    const double a = (curve[i + 1].t_s - curve[i].t_s) / span, b = 1 - a;
-    const double e = curve[i].volume_ml - a * curve[i - 1].volume_ml - b * curve[i + 1].volume_ml;
-    d2.push_back(std::abs(e) / std::sqrt(1 + a * a + b * b));
+  const bool same = hs == det.h && !det.band_pass;
+  const std::vector<double> s = same ? det.s : detail::smooth(u.v, hs);
+  const double smoothed_sigma = r.noise_ml * detail::kernel_norm(hs);
+  std::vector<Extremum> ext = det.extrema;
+  // Each moves to that copy's own extremum within the detection smoothing's
+  // reach (and halfway to its neighbours at most).
+  for (size_t k = 0; k < ext.size() && !same; ++k) {
+    const auto& e = det.extrema;
+    const int lo = std::max(k > 0 ? (e[k - 1].i + e[k].i + 1) / 2 : 0, e[k].i - det.h);
+    const int hi =
+        std::min(k + 1 < e.size() ? (e[k].i + e[k + 1].i) / 2 : static_cast<int>(s.size()) - 1,
+                 e[k].i + det.h);
+    int best = e[k].i;
+    for (int i = lo; i <= hi; ++i)
+      if ((e[k].peak ? 1 : -1) * (s[i] - s[best]) > 0) best = i;
+    ext[k].i = best;
   }
-  r.noise_ml = median(d2) / 0.6745;
-  // … and σ after the detection smoothing: σ times the kernel's L2 norm.
-  std::vector<double> delta(4 * hs + 1, 0.0);
-  delta[2 * hs] = 1;
-  const std::vector<double> kernel = smooth(delta, hs);
-  double w2 = 0;
-  for (double w : kernel) w2 += w * w;
-  const double smoothed_sigma = r.noise_ml * std::sqrt(w2);
-
-  // Detection: a first pass against the noise, a second against the breaths' own size.
-  const double delta1 = std::max(o.min_prominence_sigma * smoothed_sigma, 1e-9);
-  auto prominences = [&](const std::vector<Extremum>& e) {
-    std::vector<double> p;
-    for (size_t k = 1; k + 1 < e.size(); ++k)
-      if (e[k].peak) p.push_back(std::min(s[e[k].i] - s[e[k - 1].i], s[e[k].i] - s[e[k + 1].i]));
-    return p;
-  };
-  std::vector<Extremum> ext = alternating_extrema(s, delta1);
-  // The typical breath: the median over extrema clearly above the noise (twice
-  // the first threshold), so a long pause's noise bumps cannot set it.
-  std::vector<double> prom = prominences(ext), clear;
-  for (double p : prom)
-    if (p >= 2 * delta1) clear.push_back(p);
-  const double typical = median(clear.empty() ? prom : clear);
-  const double delta2 = std::max(delta1, o.min_prominence_fraction * typical);
-  if (delta2 > delta1) ext = alternating_extrema(s, delta2);
-
   // A last trough on a curve still falling at the recording's end is not the
   // end of that breath: the expiration goes on past the last sample.
   if (ext.size() >= 2 && !ext.back().peak) {
@@ -302,14 +218,20 @@ BreathSummary analyse_breaths(const std::vector<VolumeSample>& curve, const Brea
     for (int i = std::max(0, ext[k].i - 2 * hs);
          i <= std::min(static_cast<int>(u.v.size()) - 1, ext[k].i + 2 * hs); ++i)
       if ((ext[k].peak ? 1 : -1) * (u.v[i] - u.v[c]) > 0) c = i;
+    // It stays between its neighbours: halfway to each at most (on a rounded
+    // trough the fit can otherwise walk up the next rise).
+    const int lo = k > 0 ? (ext[k - 1].i + ext[k].i + 1) / 2 : 0;
+    const int hi =
+        k + 1 < ext.size() ? (ext[k].i + ext[k + 1].i) / 2 : static_cast<int>(u.v.size()) - 1;
     Refined f = refine(u, c, w, ext[k].peak);
     for (int iter = 0; iter < 6; ++iter) {
       const int c2 = static_cast<int>(std::lround((f.t - u.t0) / u.dt));
-      if (std::abs(c2 - c) <= 1) break;
+      if (std::abs(c2 - c) <= 1 || c2 < lo || c2 > hi) break;
       c = c2;
       f = refine(u, c, w, ext[k].peak);
     }
     at[k] = f;
+    if (f.t < u.t(lo) || f.t > u.t(hi)) at[k] = {u.t(c), u.v[c], false};
   }
   // Each extremum again, on a fixed window between its neighbours, set by
   // levels of the smoothed curve. A trough's window runs from where the
@@ -357,6 +279,7 @@ BreathSummary analyse_breaths(const std::vector<VolumeSample>& curve, const Brea
   }
   // Extrema within a window of the recording's ends may be cut breaths: not used.
   const double t_first = u.t(w), t_last = u.t(static_cast<double>(u.v.size()) - 1 - w);
+  std::vector<double> swing;  // each breath's rise or fall on the smoothed curve, the lesser
   for (size_t k = 1; k + 1 < ext.size(); ++k) {
     if (!ext[k].peak || ext[k - 1].peak || ext[k + 1].peak) continue;
     if (at[k - 1].t < t_first || at[k + 1].t > t_last) continue;
@@ -370,7 +293,11 @@ BreathSummary analyse_breaths(const std::vector<VolumeSample>& curve, const Brea
     b.exp_ml = at[k].v - at[k + 1].v;
     b.vt_ml = 0.5 * (b.insp_ml + b.exp_ml);
     b.it_s = b.t_peak_s - b.t_start_s;
+    b.te_s = b.t_end_s - b.t_peak_s;
     r.breaths.push_back(b);
+    const std::vector<double>& sd = det.s;  // how clearly the detection saw it
+    const auto& e = det.extrema;
+    swing.push_back(std::min(sd[e[k].i] - sd[e[k - 1].i], sd[e[k].i] - sd[e[k + 1].i]));
   }
 
   if (r.breaths.size() >= 3) {
@@ -378,67 +305,23 @@ BreathSummary analyse_breaths(const std::vector<VolumeSample>& curve, const Brea
     for (const auto& b : r.breaths) vts.push_back(b.vt_ml);
     const double limit = o.max_vt_factor * median(vts);
     std::vector<BreathEvent> kept;
-    for (const auto& b : r.breaths) {
+    std::vector<double> kept_swing;
+    for (size_t k = 0; k < r.breaths.size(); ++k) {
+      const BreathEvent& b = r.breaths[k];
       if (b.vt_ml <= limit) {
         kept.push_back(b);
+        kept_swing.push_back(swing[k]);
         continue;
       }
+      r.artefacts_s.push_back(b.t_peak_s);
       r.warnings.push_back(fmt("motion artefact at t = %.1f s not counted as a breath: %.0f mL",
                                b.t_peak_s, b.vt_ml) +
                            fmt(" against a median of %.1f mL", limit / o.max_vt_factor));
     }
     r.breaths = std::move(kept);
+    swing = std::move(kept_swing);
   }
-  const size_t n = r.breaths.size();
-  if (n == 0) {
-    r.warnings.push_back("no breath found: the curve is flat or only noise (noise " +
-                         fmt("%.2f mL rms)", r.noise_ml));
-    return r;
-  }
-  std::vector<double> vt, it;
-  for (const auto& b : r.breaths) vt.push_back(b.vt_ml), it.push_back(b.it_s);
-  const double vt_mean = [&] {
-    double s2 = 0;
-    for (double v : vt) s2 += v;
-    return s2 / n;
-  }();
-  if (vt_mean < o.min_snr * r.noise_ml) {
-    r.warnings.push_back(
-        fmt("signal too weak: breaths of %.2f mL against %.2f mL rms noise", vt_mean, r.noise_ml));
-    r.breaths.clear();
-    return r;
-  }
-  r.vt_ml = vt_mean;
-  r.vt_sd_ml = population_sd(vt, vt_mean);
-  double it_mean = 0;
-  for (double v : it) it_mean += v / n;
-  r.it_s = it_mean;
-  r.it_sd_s = population_sd(it, it_mean);
-
-  // Eq. 4–6: distances between consecutive peaks.
-  if (n < 2) {
-    r.warnings.push_back("only one breath: no respiratory rate (it needs two peaks)");
-  } else {
-    std::vector<double> d;
-    for (size_t k = 1; k < n; ++k) d.push_back(r.breaths[k].t_peak_s - r.breaths[k - 1].t_peak_s);
-    double D = 0;
-    for (double x : d) D += x / d.size();
-    const double sd = population_sd(d, D);
-    const double md = median(d);
-    for (size_t k = 0; k < d.size(); ++k)
-      if (d[k] > 2.5 * md)
-        r.warnings.push_back(
-            fmt("pause: %.1f s between breaths at t = %.1f s", d[k], r.breaths[k].t_peak_s));
-    if (sd / D > o.max_period_cv) {
-      r.warnings.push_back(
-          fmt("breathing too irregular for one rate: breath periods vary by "
-              "%.0f %% (limit %.0f %%)",
-              100 * sd / D, 100 * o.max_period_cv));
-    } else {
-      r.rr_bpm = 60 / D;
-      r.rr_sd_bpm = 60 * sd / (D * D);
-    }
-  }
+  detail::summarise(r, swing, det.sigma, curve.front().t_s, curve.back().t_s, o);
   return r;
 }
 

@@ -6,15 +6,43 @@
 #include <string>
 #include <vector>
 
+#include "breath/rate_estimate.h"
 #include "io/types.h"
 
 namespace breathcam {
 
 struct BreathOptions {
-  /// Detection only: the curve is smoothed over this window (zero phase), so
-  /// noise does not make extra extrema. Volumes and times are measured on the
-  /// unsmoothed curve.
+  /// The typical rate, from the whole curve's spectrum, before detection.
+  RateOptions rate;
+  /// Detection only: the curve is smoothed (zero phase) so that noise does
+  /// not make extra extrema; volumes and times are measured on the unsmoothed
+  /// curve. The smoothing window is at least smooth_s…
   double smooth_s = 0.2;
+  /// …and, where the rate is known, as long as it takes for the breath to
+  /// stand detection_snr × the smoothed noise above it (the rate's amplitude
+  /// against the measured noise), up to max_smooth_cycles of the period (a
+  /// window of a quarter period keeps 81 % of the breath's fundamental).
+  double detection_snr = 10;
+  double max_smooth_cycles = 0.5;
+  /// Where the rate is known, peaks closer than this share of its period are
+  /// one breath (the smaller one is a noise bump on it).
+  double min_separation_cycles = 0.4;
+  /// Breaths whose median rise and fall on the detection curve exceed this
+  /// many σ of its noise are clear on their own (a breath missed or split at
+  /// that level is rare: a count unlike the rhythm's is then irregular
+  /// breathing); weaker ones are trusted only when their count agrees with
+  /// the spectral rate.
+  double clear_breath_snr = 8;
+  /// Where the breaths are too weak to trust, RR comes from the spectrum
+  /// alone when its rhythm is robust and the breaths found at that rate
+  /// number at least this share of what it expects over the curve.
+  double spectrum_min_breath_share = 0.75;
+  /// The detection SNR at which quality is 0.5 (with the rhythm confirmed).
+  double quality_half_snr = 5;
+  /// The breath count agrees with the spectral rate when it is within half a
+  /// breath of what the rate expects between the first and last peak, or
+  /// within this share of it (long recordings, whose rate varies).
+  double rate_agreement = 0.02;
   /// A breath must rise and fall by this many noise σ (of the smoothed curve)…
   double min_prominence_sigma = 2.0;
   /// …and by this share of the median breath's amplitude (spontaneous breaths vary).
@@ -25,7 +53,9 @@ struct BreathOptions {
   /// RR and its SD are not reported when the breath periods' coefficient of
   /// variation exceeds this (breathing too irregular for one rate).
   double max_period_cv = 0.6;
-  /// Amplitude below this many noise σ (of the unsmoothed curve): signal too weak.
+  /// Vt and the times are not reported when the mean breath is below this
+  /// many σ of the per-sample noise: each extremum is taken from a local fit,
+  /// which noise that size biases (the rate stays, from the breaths' timing).
   double min_snr = 3.0;
   /// A "breath" over this × the median breath's Vt is a motion artefact (the
   /// patient moved): not counted, with a warning. Sighs stay under it.
@@ -38,17 +68,35 @@ struct BreathEvent {
   double insp_ml = 0, exp_ml = 0;
   double vt_ml = 0;  ///< (insp + exp) / 2
   double it_s = 0;   ///< t_peak − t_start
+  double te_s = 0;   ///< t_end − t_peak
 };
 
 /// The recording's figures; std::nullopt where they cannot be measured
 /// (`warnings` says why).
 struct BreathSummary {
   std::vector<BreathEvent> breaths;
+  /// Peak times of "breaths" left out as motion artefacts (s). The intervals
+  /// across them are no breath periods: eq. 4 leaves them out.
+  std::vector<double> artefacts_s;
   std::optional<double> rr_bpm,
-      rr_sd_bpm;  ///< eq. 4, 6; SD: eq. 5 through eq. 6 (see docs/breath.md)
-  std::optional<double> vt_ml, vt_sd_ml;  ///< eq. 7, 8
-  std::optional<double> it_s, it_sd_s;    ///< eq. 9, 10
-  double noise_ml = 0;                    ///< σ of the sample-to-sample noise
+      rr_sd_bpm;  ///< eq. 4, 6 over intervals between adjacent breaths; SD: eq. 5 through eq. 6
+  std::optional<double> vt_ml, vt_sd_ml;      ///< eq. 7, 8
+  std::optional<double> it_s, it_sd_s;        ///< eq. 9, 10
+  std::optional<double> te_s, te_sd_s;        ///< expiratory time, as eq. 9, 10
+  std::optional<double> ie_ratio;             ///< mean IT ÷ mean Te
+  std::optional<double> minute_volume_l_min;  ///< Vt × RR ÷ 1000
+  /// How RR was found: "breaths" (eq. 4 on the breaths), "spectrum" (the
+  /// curve's spectral peak, when the breaths cannot be told from noise), or
+  /// empty when there is no rate.
+  std::string rr_source;
+  /// 0–1, how clearly the curve shows breathing (docs/breath.md): the
+  /// breaths' detection SNR d as d² / (d² + quality_half_snr²), halved when
+  /// the breath count and the spectral rate disagree or either is missing.
+  double quality = 0;
+  double noise_ml = 0;  ///< σ of the sample-to-sample noise
+  /// The breaths' median rise/fall on the smoothed curve ÷ its noise σ.
+  double detection_snr = 0;
+  RateEstimate spectral;  ///< the whole curve's spectral rate
   std::vector<std::string> warnings;
 };
 

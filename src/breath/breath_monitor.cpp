@@ -185,7 +185,10 @@ void BreathMonitor::analyse(std::vector<MonitorEvent>& out, bool final) {
   const double period = periods.empty() ? 2.0 : typical_breath_period(periods);
   for (size_t k = 0; k < r.breaths.size(); ++k) {
     const BreathEvent& b = r.breaths[k];
-    if (b.t_peak_s <= seen_peak_ + 0.15) continue;  // seen already
+    // Seen already: re-analysed windows may place a peak a little differently
+    // (their smoothing follows each window's rate and noise), never by as
+    // much as the detection's minimum breath separation.
+    if (b.t_peak_s <= seen_peak_ + o_.breath.min_separation_cycles * period) continue;
     // Its end trough is final once the next breath follows it, or once the
     // curve has stayed on the baseline for a period (the last breath before a
     // pause); until then more samples may move it.

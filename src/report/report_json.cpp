@@ -27,6 +27,14 @@ std::string report_json(const ReportContext& c, const BreathSummary& b) {
   j["vt_sd_ml"] = maybe(b.vt_sd_ml);
   j["it_s"] = maybe(b.it_s);
   j["it_sd_s"] = maybe(b.it_sd_s);
+  // Spec §5.1, in its order.
+  j["te_s"] = maybe(b.te_s);
+  j["te_sd_s"] = maybe(b.te_sd_s);
+  j["ie_ratio"] = maybe(b.ie_ratio);
+  j["minute_volume_l_min"] = maybe(b.minute_volume_l_min);
+  j["rr_source"] =
+      b.rr_source.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(b.rr_source);
+  j["quality"] = b.quality;
   j["breaths"] = nlohmann::ordered_json::array();
   for (const BreathEvent& e : b.breaths)
     j["breaths"].push_back({{"t_start_s", e.t_start_s},
@@ -35,7 +43,8 @@ std::string report_json(const ReportContext& c, const BreathSummary& b) {
                             {"insp_ml", e.insp_ml},
                             {"exp_ml", e.exp_ml},
                             {"vt_ml", e.vt_ml},
-                            {"it_s", e.it_s}});
+                            {"it_s", e.it_s},
+                            {"te_s", e.te_s}});
   std::vector<std::string> warnings = c.warnings;
   warnings.insert(warnings.end(), b.warnings.begin(), b.warnings.end());
   j["warnings"] = warnings;

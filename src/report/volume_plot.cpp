@@ -58,13 +58,19 @@ std::string volume_plot_svg(const std::vector<VolumeSample>& c, const BreathSumm
   o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W << "\" height=\"" << H
     << "\" viewBox=\"0 0 " << W << ' ' << H << "\" font-family=\"sans-serif\" font-size=\"13\">\n"
     << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
+  // "12.3 ± 0.4 unit", the SD left out where it is unknown (a spectral rate).
+  auto figure = [](const std::optional<double>& v, const std::optional<double>& sd, const char* f,
+                   const char* unit) {
+    if (!v) return std::string("n/a");
+    return num(f, *v) + (sd ? " ± " + num(f, *sd) : std::string()) + " " + unit;
+  };
   std::string figures =
-      "RR " +
-      (b.rr_bpm ? num("%.1f", *b.rr_bpm) + " ± " + num("%.1f", *b.rr_sd_bpm) + " /min" : "n/a") +
-      "   Vt " +
-      (b.vt_ml ? num("%.1f", *b.vt_ml) + " ± " + num("%.1f", *b.vt_sd_ml) + " mL" : "n/a") +
-      "   IT " + (b.it_s ? num("%.2f", *b.it_s) + " ± " + num("%.2f", *b.it_sd_s) + " s" : "n/a") +
-      "   (" + std::to_string(b.breaths.size()) + " breaths)";
+      "RR " + figure(b.rr_bpm, b.rr_sd_bpm, "%.1f", "/min") +
+      (b.rr_source == "spectrum" ? " (spectrum)" : "") + "   Vt " +
+      figure(b.vt_ml, b.vt_sd_ml, "%.1f", "mL") + "   IT " +
+      figure(b.it_s, b.it_sd_s, "%.2f", "s") + "   I:E " +
+      (b.ie_ratio && *b.ie_ratio > 0 ? "1:" + num("%.1f", 1 / *b.ie_ratio) : "n/a") + "   (" +
+      std::to_string(b.breaths.size()) + " breaths, quality " + num("%.2f", b.quality) + ")";
   o << "<text x=\"" << L << "\" y=\"22\" font-size=\"15\" font-weight=\"bold\">" << escape(title)
     << "</text>\n<text x=\"" << L << "\" y=\"44\">" << escape(figures) << "</text>\n";
   if (c.size() < 2) return o.str() + "</svg>\n";

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 
 #include "report/report_json.h"
@@ -11,7 +12,7 @@ namespace {
 
 BreathSummary two_breaths() {
   BreathSummary b;
-  b.breaths = {{0.5, 1.4, 3.5, 500, 498, 499, 0.9}, {3.5, 4.4, 6.5, 502, 500, 501, 0.9}};
+  b.breaths = {{0.5, 1.4, 3.5, 500, 498, 499, 0.9, 2.1}, {3.5, 4.4, 6.5, 502, 500, 501, 0.9, 2.1}};
   b.rr_bpm = 20;
   b.rr_sd_bpm = 0;
   b.vt_ml = 500;
@@ -41,6 +42,39 @@ TEST(ReportJson, FollowsTheSpec) {
   EXPECT_DOUBLE_EQ(j["breaths"][1]["vt_ml"].get<double>(), 501);
   ASSERT_EQ(j["warnings"].size(), 2u);  // the volume stage's, then the analysis'
   EXPECT_EQ(j["warnings"][0], "cam1 stopped");
+}
+
+// Spec §5.1: the optional fields come after it_sd_s, in the spec's order;
+// a figure that cannot be measured is null.
+TEST(ReportJson, OptionalFieldsInTheSpecsOrder) {
+  ReportContext c{"curve.csv", "curve", {}, 60, 15, {}};
+  BreathSummary b = two_breaths();
+  b.te_s = 2.1;
+  b.te_sd_s = 0;
+  b.ie_ratio = 0.9 / 2.1;
+  b.minute_volume_l_min = 10;
+  b.rr_source = "breaths";
+  b.quality = 0.93;
+  const auto j = nlohmann::ordered_json::parse(report_json(c, b));
+  std::vector<std::string> keys;
+  for (auto it = j.begin(); it != j.end(); ++it) keys.push_back(it.key());
+  const std::vector<std::string> order = {
+      "it_sd_s",   "te_s",    "te_sd_s", "ie_ratio", "minute_volume_l_min",
+      "rr_source", "quality", "breaths"};
+  const auto at = std::find(keys.begin(), keys.end(), "it_sd_s");
+  ASSERT_NE(at, keys.end());
+  EXPECT_EQ(std::vector<std::string>(at, at + order.size()), order);
+  EXPECT_DOUBLE_EQ(j["minute_volume_l_min"].get<double>(), 10);
+  EXPECT_EQ(j["rr_source"], "breaths");
+  EXPECT_DOUBLE_EQ(j["quality"].get<double>(), 0.93);
+  EXPECT_DOUBLE_EQ(j["breaths"][0]["te_s"].get<double>(), 2.1);
+  EXPECT_TRUE(j["cameras_used"].empty());
+
+  BreathSummary none;  // nothing measured: nulls, and no rate source
+  const auto n = nlohmann::json::parse(report_json(c, none));
+  for (const char* k : {"te_s", "te_sd_s", "ie_ratio", "minute_volume_l_min", "rr_source"})
+    EXPECT_TRUE(n[k].is_null()) << k;
+  EXPECT_DOUBLE_EQ(n["quality"].get<double>(), 0);
 }
 
 TEST(VolumePlot, MarksEveryBreathAndEscapesTheTitle) {

@@ -1,0 +1,155 @@
+#include <cmath>
+
+#include "breath/detail/format.h"
+#include "breath/detail/median.h"
+#include "breath/detail/summary.h"
+
+namespace breathcam::detail {
+
+namespace {
+
+// SD by the paper's equations 5, 8, 10: population SD (divided by N).
+double population_sd(const std::vector<double>& x, double mean) {
+  double s = 0;
+  for (double v : x) s += (v - mean) * (v - mean);
+  return std::sqrt(s / x.size());
+}
+
+double mean_of(const std::vector<double>& x) {
+  double m = 0;
+  for (double v : x) m += v / x.size();
+  return m;
+}
+
+}  // namespace
+
+void summarise(BreathSummary& r, const std::vector<double>& swing, double smoothed_sigma,
+               double t_first, double t_last, const BreathOptions& o) {
+  const size_t n = r.breaths.size();
+  // How clearly the breaths stand out of the noise where they were found.
+  r.detection_snr = n == 0 ? 0 : smoothed_sigma > 0 ? median(swing) / smoothed_sigma : 1e9;
+  // (At least four breaths, for this and for agreeing with the rhythm, on a
+  // curve long enough to hold four at the slowest rate: one or two big swings
+  // may be a movement, or the smoothing's own making.)
+  const std::optional<double> spectral = r.spectral.rate_bpm;
+  const bool short_curve =
+      t_last - t_first < 3 * 60 / o.rate.min_bpm;  // too short for 4 slow breaths
+  const bool clear =
+      r.detection_snr >= o.clear_breath_snr && (n >= 4 || (!spectral && short_curve && n > 0));
+
+  // Eq. 4–6: distances between consecutive peaks.
+  std::vector<double> d;     // between adjacent breaths: none across a motion artefact
+  std::vector<size_t> d_at;  // the breath each interval starts at
+  for (size_t k = 1; k < n; ++k) {
+    const double a = r.breaths[k - 1].t_peak_s, b = r.breaths[k].t_peak_s;
+    bool across = false;
+    for (double t : r.artefacts_s) across = across || (t > a && t < b);
+    if (across) continue;
+    d.push_back(b - a);
+    d_at.push_back(k - 1);
+  }
+  const double D = d.empty() ? 0 : mean_of(d);
+  // The breath count against the rhythm: between the first and the last
+  // peak, the spectral rate expects span × rate intervals; the breaths must
+  // have that many, to within half a breath (or rate_agreement of them on
+  // long recordings, where the rate itself varies).
+  // And they account for the whole curve: no more than two periods from
+  // either end to the nearest breath (a weak rhythm found in a part of the
+  // curve only may be the smoothing's own making).
+  const double expected = d.empty() || !spectral ? 0 : D * d.size() * *spectral / 60;
+  const bool covered = n > 0 && spectral &&
+                       r.breaths.front().t_peak_s - t_first <= 2 * 60 / *spectral &&
+                       t_last - r.breaths.back().t_peak_s <= 2 * 60 / *spectral;
+  const bool agree = d.size() >= 3 && spectral && covered &&
+                     std::abs(static_cast<double>(d.size()) - expected) <=
+                         std::max(0.5, o.rate_agreement * expected);
+  const double q = r.detection_snr * r.detection_snr;
+  r.quality = (q / (q + o.quality_half_snr * o.quality_half_snr)) * (agree ? 1.0 : 0.5);
+
+  if (!agree && !clear) {
+    // Breaths this weak are trusted only when their count matches the rhythm.
+    const std::string found = n == 0 ? std::string("no breath found")
+                                     : fmt("%.0f breaths found at %.1f σ of the smoothed noise",
+                                           static_cast<double>(n), r.detection_snr);
+    // The rhythm alone, when it is unambiguous and the breaths found with it
+    // come near its count (a harmonic taken for the rate leaves far fewer).
+    const double n_expected = (t_last - t_first) * (spectral ? *spectral : 0) / 60;
+    if (spectral && r.spectral.robust && n >= o.spectrum_min_breath_share * n_expected) {
+      r.rr_bpm = *spectral;
+      r.rr_source = "spectrum";
+      r.quality = std::min(r.quality, 0.5 * (1 - r.spectral.false_alarm) *
+                                          (q / (q + o.quality_half_snr * o.quality_half_snr)));
+      r.warnings.push_back(
+          found + fmt(", too weak to tell from noise (noise %.2f mL rms a sample)", r.noise_ml) +
+          fmt(": RR %.1f /min from the curve's spectrum; Vt and times not "
+              "reported (the breaths are marked, unconfirmed)",
+              *spectral));
+      return;
+    } else {
+      r.warnings.push_back(
+          "the curve does not clearly show breathing: " + found +
+          fmt(" (noise %.2f mL rms a sample), ", r.noise_ml) +
+          (spectral ? fmt("and a rhythm at %.1f /min too faint to report alone", *spectral)
+                    : "and no significant rhythm: " + r.spectral.note));
+    }
+    r.breaths.clear();
+    return;
+  }
+  if (n == 0) {
+    r.warnings.push_back("no breath found: the curve is flat or only noise (noise " +
+                         fmt("%.2f mL rms)", r.noise_ml));
+    return;
+  }
+  if (spectral && !d.empty() && !agree)
+    r.warnings.push_back(
+        fmt("the breaths' rate (%.1f /min) and the curve's rhythm (%.1f /min) "
+            "disagree: irregular breathing, pauses or missed breaths",
+            60 / D, *spectral));
+
+  std::vector<double> vt, it, te;
+  for (const auto& b : r.breaths) vt.push_back(b.vt_ml), it.push_back(b.it_s), te.push_back(b.te_s);
+  const double vt_mean = mean_of(vt);
+  if (vt_mean < o.min_snr * r.noise_ml) {
+    r.warnings.push_back(
+        fmt("Vt and times not reported: breaths of %.2f mL against %.2f mL rms noise a sample "
+            "bias the extremum fits",
+            vt_mean, r.noise_ml));
+  } else {
+    r.vt_ml = vt_mean;
+    r.vt_sd_ml = population_sd(vt, vt_mean);
+    r.it_s = mean_of(it);
+    r.it_sd_s = population_sd(it, *r.it_s);
+    r.te_s = mean_of(te);
+    r.te_sd_s = population_sd(te, *r.te_s);
+    if (*r.te_s > 0) r.ie_ratio = *r.it_s / *r.te_s;
+  }
+
+  if (d.empty()) {
+    r.warnings.push_back(n < 2 ? "only one breath: no respiratory rate (it needs two peaks)"
+                               : "no two adjacent breaths: no respiratory rate");
+  } else {
+    const double sd = population_sd(d, D);
+    const double md = median(d);
+    for (size_t k = 0; k < d.size(); ++k)
+      if (d[k] > 2.5 * md)
+        r.warnings.push_back(
+            fmt("pause: %.1f s between breaths at t = %.1f s", d[k], r.breaths[d_at[k]].t_peak_s));
+    if (sd / D > o.max_period_cv) {
+      r.warnings.push_back(
+          fmt("breathing too irregular for one rate: breath periods vary by "
+              "%.0f %% (limit %.0f %%)",
+              100 * sd / D, 100 * o.max_period_cv));
+    } else {
+      r.rr_bpm = 60 / D;
+      r.rr_sd_bpm = 60 * sd / (D * D);
+      r.rr_source = "breaths";
+    }
+  }
+  if (r.vt_ml && r.rr_bpm) r.minute_volume_l_min = *r.vt_ml * *r.rr_bpm / 1000;
+  if (r.quality < 0.5)
+    r.warnings.push_back(fmt("low quality %.2f: breaths at %.1f σ of the smoothed noise", r.quality,
+                             r.detection_snr) +
+                         (agree ? "" : ", not confirmed by the curve's rhythm"));
+}
+
+}  // namespace breathcam::detail

@@ -1,0 +1,236 @@
+#include "breath/rate_estimate.h"
+
+#include <unsupported/Eigen/FFT>
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <functional>
+
+#include "breath/detail/detection.h"
+#include "breath/detail/format.h"
+#include "breath/detail/median.h"
+#include "breath/detail/uniform.h"
+#include "breath/sample_noise.h"
+
+namespace breathcam {
+
+namespace {
+
+using detail::fmt;
+
+// x minus its centred moving mean over 2h + 1 samples (shorter at the ends):
+// a high-pass whose response is zero at 0 Hz and close to one above 1 / window.
+std::vector<double> remove_moving_mean(const std::vector<double>& x, int h) {
+  const int n = static_cast<int>(x.size());
+  std::vector<double> prefix(n + 1, 0.0), out(n);
+  for (int i = 0; i < n; ++i) prefix[i + 1] = prefix[i] + x[i];
+  for (int i = 0; i < n; ++i) {
+    const int a = std::max(0, i - h), b = std::min(n - 1, i + h);
+    out[i] = x[i] - (prefix[b + 1] - prefix[a]) / (b - a + 1);
+  }
+  return out;
+}
+
+}  // namespace
+
+RateEstimate estimate_rate(const std::vector<VolumeSample>& curve, const RateOptions& o) {
+  RateEstimate r;
+  if (curve.size() < 8) {
+    r.note = "too few samples for a spectrum";
+    return r;
+  }
+  const detail::Uniform u = detail::resample(curve);
+  const int n = static_cast<int>(u.v.size());
+  const double span = n * u.dt;
+  // At least two cycles in the curve, and well below the Nyquist rate.
+  const double f_lo = std::max(o.min_bpm / 60, 2 / span);
+  const double f_hi = std::min(o.max_bpm / 60, 0.4 / u.dt);
+  if (!(f_hi > 1.5 * f_lo)) {
+    r.note = fmt("the curve (%.1f s at %.1f Hz) is too short or too coarse for a breathing rate",
+                 span, 1 / u.dt);
+    return r;
+  }
+
+  // Drift out: a least-squares line, then a moving mean over two periods of
+  // the band's slowest rate (it passes the band, it stops slow posture drift).
+  std::vector<double> x = u.v;
+  {
+    double st = 0, sv = 0, stt = 0, stv = 0;
+    for (int i = 0; i < n; ++i) st += i, sv += x[i], stt += double(i) * i, stv += i * x[i];
+    const double den = n * stt - st * st;
+    const double b = den > 0 ? (n * stv - st * sv) / den : 0, a = (sv - b * st) / n;
+    for (int i = 0; i < n; ++i) x[i] -= a + b * i;
+  }
+  x = remove_moving_mean(x, static_cast<int>(std::lround(1 / (o.min_bpm / 60) / u.dt)));
+  // A movement of the patient is a short excursion far larger than any
+  // breath; its power spreads over the band and can cancel the breath's own.
+  // Samples whose lightly smoothed value lies beyond transient_mads × the
+  // curve's robust scale, and the second around them, are zeroed (a gap), as
+  // long as that is a small part of the curve.
+  {
+    const std::vector<double> s1 =
+        detail::smooth(x, std::max(1, static_cast<int>(std::lround(0.25 / u.dt))));
+    std::vector<double> a(n);
+    for (int i = 0; i < n; ++i) a[i] = std::abs(s1[i]);
+    const double scale = 1.4826 * detail::median(a);
+    const int pad = static_cast<int>(std::lround(1.0 / u.dt));
+    std::vector<char> gate(n, 0);
+    for (int i = 0; i < n; ++i)
+      if (a[i] > o.transient_mads * scale)
+        for (int j = std::max(0, i - pad); j <= std::min(n - 1, i + pad); ++j) gate[j] = 1;
+    int gated = 0;
+    for (char g : gate) gated += g;
+    if (gated > 0 && gated <= 0.2 * n) {
+      for (int i = 0; i < n; ++i)
+        if (gate[i]) x[i] = 0;
+      r.transient_s = gated * u.dt;
+    }
+  }
+
+  // Hann-windowed periodogram, zero-padded 8× so that peaks fall between bins finely.
+  int nfft = 1;
+  while (nfft < 8 * n) nfft *= 2;
+  std::vector<double> in(nfft, 0.0);
+  double wsum = 0, w2sum = 0;
+  for (int i = 0; i < n; ++i) {
+    const double w = 0.5 - 0.5 * std::cos(2 * M_PI * (i + 0.5) / n);
+    in[i] = w * x[i];
+    wsum += w;
+    w2sum += w * w;
+  }
+  // The power white noise of the curve's σ has in every bin (at least a
+  // trace, so that a noise-free curve still divides).
+  const double sigma = sample_noise_sigma(curve);
+  const double white = std::max(sigma * sigma * w2sum, 1e-24);
+  Eigen::FFT<double> fft;
+  std::vector<std::complex<double>> X;
+  fft.fwd(X, in);
+  const double df = 1 / (nfft * u.dt);
+  const int k_lo = static_cast<int>(std::ceil(f_lo / df)), k_hi = static_cast<int>(f_hi / df);
+  auto power = [&](int k) { return std::norm(X[k]); };
+
+  // The power noise of any colour has around bin k: the median over a ring
+  // of frequencies, k/3…k/1.5 and 1.5k…3k, that leaves out the peak's own
+  // spread (a breath rate wanders by tens of percent) but follows the
+  // background's slope; as the mean of an exponential variable (median / ln 2).
+  auto noise_power = [&](int k) {
+    std::vector<double> p;
+    for (int j = std::max(k_lo, k / 3); j <= std::min(k_hi, static_cast<int>(k / 1.5)); ++j)
+      p.push_back(power(j));
+    for (int j = std::max(k_lo, static_cast<int>(k * 1.5)); j <= std::min(k_hi, 3 * k); ++j)
+      p.push_back(power(j));
+    if (p.size() < 16)  // a ring cut away by the band's ends: the whole neighbourhood
+      for (int j = std::max(k_lo, k / 2); j <= std::min(k_hi, 2 * k); ++j) p.push_back(power(j));
+    return detail::median(p) / std::log(2.0);
+  };
+  const double independent = (f_hi - f_lo) * span;  // independent frequencies searched
+  // Over all independent rates, for a statistic whose tail at z is e^−z · tail.
+  auto false_alarm_1 = [&](double z, double tail) {
+    return -std::expm1(independent * std::log1p(-std::min(1.0, std::exp(-z) * tail)));
+  };
+  const auto white_floor = [&](int) { return white; };
+  auto local_max = [&](int k) { return power(k) >= power(k - 1) && power(k) >= power(k + 1); };
+  // The chance that noise alone gives a peak at some rate as strong as the
+  // one at bin k, its power over `floor` (per bin) summed over its first K
+  // harmonics (K = 1…3, the most significant; a non-sinusoidal breath puts
+  // part of its power there). A sum of K exponential ordinates is Gamma(K):
+  // tail e^−z Σ_{i<K} zⁱ/i!. Three K tried: × 3.
+  auto harmonic_false_alarm = [&](int k, const std::function<double(int)>& floor) {
+    double z = 0, best = 1;
+    for (int K = 1; K <= 3 && K * k <= k_hi; ++K) {
+      const int c = K * k;  // the harmonic's bin, or its neighbour's where that is higher
+      const int j = K == 1 ? c : std::max({c - 1, c, std::min(c + 1, k_hi)}, [&](int a, int b) {
+        return power(a) < power(b);
+      });
+      z += power(j) / floor(j);
+      double tail = 0, term = 1;
+      for (int i = 0; i < K; ++i) tail += term, term *= z / (i + 1);
+      best = std::min(best, std::min(1.0, 3 * false_alarm_1(z, tail)));
+    }
+    return best;
+  };
+  // A rhythm: a local maximum significant against the curve's white noise
+  // that stands out of the power around it (min_peak_contrast). A large
+  // transient (the patient moving) puts much power into the band, but smoothly.
+  auto is_rhythm = [&](int k) {
+    return harmonic_false_alarm(k, white_floor) <= o.max_false_alarm &&
+           power(k) >= o.min_peak_contrast * noise_power(k);
+  };
+  // The strongest rhythm within bins [a, b], or −1.
+  auto strongest_rhythm = [&](int a, int b) {
+    int best = -1;
+    for (int k = std::max(a, k_lo + 1); k <= std::min(b, k_hi - 1); ++k)
+      if (local_max(k) && (best < 0 || power(k) > power(best)) && is_rhythm(k)) best = k;
+    return best;
+  };
+  // The highest peak of all, described when there is no rhythm.
+  int kp = -1;
+  for (int k = k_lo + 1; k < k_hi; ++k)
+    if (local_max(k) && (kp < 0 || power(k) > power(kp))) kp = k;
+  if (kp < 0) {
+    r.note = "no spectral peak in the breathing band";
+    return r;
+  }
+  r.peak_bpm = 60 * kp * df;
+  r.significance = power(kp) / white;
+  r.false_alarm = harmonic_false_alarm(kp, white_floor);
+  r.contrast = power(kp) / noise_power(kp);
+  const int kr = strongest_rhythm(k_lo, k_hi);
+  if (kr < 0) {
+    r.note = fmt("no clear breathing rhythm: the strongest rate (%.1f /min) could be noise "
+                 "(false-alarm chance %.2g",
+                 r.peak_bpm, r.false_alarm) +
+             fmt(", %.1f × the power around it)", r.contrast);
+    return r;
+  }
+  kp = kr;
+  // Is the peak a harmonic of the true rate? A rhythm at f/2 or f/3 with a
+  // fair share of f's power is the fundamental of a non-sinusoidal breath.
+  const int half_width = std::max(1, static_cast<int>(std::lround(1.5 / (span * df))));
+  for (int k : {2, 3}) {
+    const int c = static_cast<int>(std::lround(static_cast<double>(kp) / k));
+    const int ks = strongest_rhythm(c - half_width, c + half_width);
+    // As significant as the peak itself must be, against the power around it
+    // too: halving a true rate is the worst mistake a breath analyser can make.
+    if (ks < 0 || power(ks) < o.subharmonic_power_share * power(kp) ||
+        !(harmonic_false_alarm(ks, noise_power) <= o.max_false_alarm))
+      continue;
+    r.note = fmt("the strongest spectral peak (%.1f /min) is a harmonic: the rate is %.1f /min",
+                 60 * kp * df, 60 * ks * df);
+    kp = ks;
+    break;
+  }
+  // The rate: the centroid of the peak's power above the white floor, within
+  // ±25 % of it. Over a recording whose breath periods vary it is the mean
+  // instantaneous rate, which is what counting breaths measures (eq. 4); on a
+  // steady rhythm it is the peak.
+  double sw = 0, swf = 0;
+  for (int k = static_cast<int>(kp / 1.25); k <= std::min(k_hi, static_cast<int>(kp * 1.25)); ++k) {
+    const double w = std::max(0.0, power(k) - white);
+    sw += w;
+    swf += w * k;
+  }
+  r.rate_bpm = 60 * (sw > 0 ? swf / sw : kp) * df;
+  r.significance = power(kp) / white;
+  r.false_alarm = harmonic_false_alarm(kp, white_floor);
+  r.contrast = power(kp) / noise_power(kp);
+  r.robust = r.false_alarm <= o.max_false_alarm_alone &&
+             harmonic_false_alarm(kp, noise_power) <= o.max_false_alarm_alone;
+  // Unambiguous too: no other rhythm (away from this one's spread and its
+  // harmonics) holds half its power or more. Noise on a wandering rate can
+  // lift a harmonic or a stray peak above a diluted fundamental.
+  for (int k = k_lo + 1; k < k_hi && r.robust; ++k) {
+    if (!local_max(k) || power(k) < 0.5 * power(kp) || (k > kp / 1.25 && k < kp * 1.25)) continue;
+    bool harmonic = false;
+    for (int j = 2; j <= 3; ++j) harmonic = harmonic || std::abs(k - j * kp) <= 0.05 * j * kp;
+    if (harmonic || !is_rhythm(k)) continue;
+    r.robust = false;
+    r.note = fmt("another rhythm, at %.1f /min, is nearly as strong as the rate's (%.1f /min)",
+                 60 * k * df, *r.rate_bpm);
+  }
+  r.amplitude = 2 * 2 * std::abs(X[kp]) / wsum;
+  return r;
+}
+
+}  // namespace breathcam

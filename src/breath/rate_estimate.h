@@ -1,0 +1,60 @@
+#pragma once
+/// The typical breathing rate of a whole curve, from its spectrum: what the
+/// breath detection needs to know before it looks for breaths (how much to
+/// smooth, how far apart breaths can be), and a check on the breath count.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "io/types.h"
+
+namespace breathcam {
+
+struct RateOptions {
+  double min_bpm = 4;    ///< physiological band: slow adult breathing…
+  double max_bpm = 150;  ///< …to a premature infant's
+  /// A spectral peak this likely (or more) to arise from noise alone is no
+  /// rate: it does not guide the breath detection…
+  double max_false_alarm = 1e-2;
+  /// …and one this likely is not reported on its own (`robust`), without
+  /// breaths that confirm it.
+  double max_false_alarm_alone = 1e-3;
+  /// A rhythm also stands this many times above the median power around it
+  /// (k/3…k/1.5 and 1.5k…3k): a peak, not a slope of the background.
+  double min_peak_contrast = 2;
+  /// A sub-harmonic f/k (k = 2, 3) of the dominant peak f is the rate instead
+  /// when its own peak is significant and holds at least this share of f's
+  /// power (a breath whose shape puts more power in its second harmonic than
+  /// in its fundamental: a double-humped breath).
+  double subharmonic_power_share = 0.5;
+  /// A transient beyond this many robust scales (1.4826 MAD) of the curve is
+  /// a movement, not breathing: it is gated out of the spectrum.
+  double transient_mads = 5;
+};
+
+struct RateEstimate {
+  std::optional<double> rate_bpm;  ///< null: no significant periodicity in the band
+  double peak_bpm = 0;             ///< the dominant peak, significant or not
+  double amplitude = 0;            ///< peak-to-peak of the rate's sinusoid, the curve's unit
+  /// The peak's power ÷ the power white noise of the curve's per-sample σ
+  /// (sample_noise_sigma) would have there.
+  double significance = 0;
+  double false_alarm = 1;  ///< chance of a peak this high from that noise alone, in the band
+  double contrast = 0;     ///< the peak's power ÷ the median power within ±60 % of its rate
+  /// The peak is significant to max_false_alarm_alone against both the
+  /// white floor and the median power around it (as noise of any colour
+  /// would have there): enough to report the rate from the spectrum alone.
+  bool robust = false;
+  double transient_s = 0;  ///< seconds of the curve gated out as movement
+  std::string note;        ///< why there is no rate, or the sub-harmonic chosen
+};
+
+/// curve: ≥ 8 samples, t increasing (resampled at its median interval). The
+/// periodogram (linear trend and a 30 s moving mean removed, Hann window) is
+/// searched over the band up to 0.4 × the sampling rate. Its highest peak is
+/// the rate when it is significant against the curve's own white noise and
+/// stands out of the power around it (min_peak_contrast); a breath whose rate
+/// wanders spreads its power, so the neighbourhood alone would not do.
+RateEstimate estimate_rate(const std::vector<VolumeSample>& curve, const RateOptions& options = {});
+
+}  // namespace breathcam

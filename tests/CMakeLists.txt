@@ -12,6 +12,7 @@ endfunction()
 
 breathcam_test(io_tests
   SOURCES io/frame_index_test.cpp io/png_test.cpp io/json_files_test.cpp io/session_test.cpp io/pinhole_test.cpp
+          io/volume_csv_test.cpp
   LIBS breathcam::io opencv_core opencv_imgcodecs opencv_calib3d)
 breathcam_test(calib_tests
   SOURCES calib/board_geometry_test.cpp calib/rigid_fit_test.cpp calib/calibrate_test.cpp

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <sstream>
 
+#include "app/breath_summary.h"
 #include "app/pipeline.h"
 #include "breath/breath_analysis.h"
 #include "io/camera_file.h"
@@ -280,13 +281,6 @@ PipelineResult run_pipeline(const SourceFactory& make_source, const Rig& rig,
   return res;
 }
 
-namespace {
-double rate_hz(const std::vector<VolumeSample>& c) {
-  const double span = c.back().t_s - c.front().t_s;
-  return span > 0 ? (c.size() - 1) / span : 0.0;
-}
-}  // namespace
-
 void write_pipeline_outputs(const std::string& out_dir, const std::string& label,
                             const PipelineOptions& a, const PipelineResult& r) {
   const fs::path out(out_dir);
@@ -307,7 +301,6 @@ void write_pipeline_outputs(const std::string& out_dir, const std::string& label
 
 void print_pipeline_summary(const PipelineOptions& a, const PipelineResult& r) {
   const auto& curve = r.curve;
-  const BreathSummary& breaths = r.breaths;
   std::printf("%zu volume samples over %.1f s (%.1f Hz), cameras used: ", curve.size(),
               curve.back().t_s - curve.front().t_s, rate_hz(curve));
   for (const auto& name : r.cameras_used) std::printf("%s ", name.c_str());
@@ -316,22 +309,7 @@ void print_pipeline_summary(const PipelineOptions& a, const PipelineResult& r) {
     std::printf("ROI seen: %.0f %% of its cells on average; ", 100 * r.coverage);
   std::printf("method %s: processed in %.1f s (%.2f ms a sample)\n", a.method.c_str(), r.seconds,
               1000 * r.seconds / curve.size());
-  auto show = [](const char* name, const std::optional<double>& v, const std::optional<double>& sd,
-                 const char* unit, const char* f) {
-    if (!v) return std::printf("%-3s n/a\n", name), void();
-    std::printf("%-3s ", name);
-    std::printf(f, *v);
-    std::printf(" ± ");
-    std::printf(f, *sd);
-    std::printf(" %s\n", unit);
-  };
-  std::printf("%zu breaths (noise %.2f mL rms a sample)\n", breaths.breaths.size(),
-              breaths.noise_ml);
-  show("RR", breaths.rr_bpm, breaths.rr_sd_bpm, "/min", "%.2f");
-  show("Vt", breaths.vt_ml, breaths.vt_sd_ml, "mL", "%.2f");
-  show("IT", breaths.it_s, breaths.it_sd_s, "s", "%.3f");
-  for (const auto& w : r.warnings) std::printf("warning: %s\n", w.c_str());
-  for (const auto& w : breaths.warnings) std::printf("warning: %s\n", w.c_str());
+  print_breath_summary(r.breaths, r.warnings);
 }
 
 void add_pipeline_flags(CLI::App* cmd, PipelineOptions& o, bool with_method) {

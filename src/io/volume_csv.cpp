@@ -4,23 +4,75 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <sstream>
+#include <utility>
 
 #include "io/detail/atomic_write.h"
 #include "io/error.h"
 
 namespace breathcam {
 
+namespace {
+
+// Cells of one CSV line (no quoting: the format has none), spaces around each trimmed.
+std::vector<std::string> split_cells(const std::string& line) {
+  std::vector<std::string> cells;
+  size_t start = 0;
+  while (true) {
+    const size_t comma = line.find(',', start);
+    std::string cell = line.substr(start, comma == std::string::npos ? comma : comma - start);
+    const size_t first = cell.find_first_not_of(" \t");
+    const size_t last = cell.find_last_not_of(" \t");
+    cells.push_back(first == std::string::npos ? "" : cell.substr(first, last - first + 1));
+    if (comma == std::string::npos) return cells;
+    start = comma + 1;
+  }
+}
+
+// One numeric cell; "nan" and "inf", which strtod accepts, are not samples.
+double parse_cell(const std::string& cell, const std::string& column, const std::string& where) {
+  if (cell.empty()) fail(where, "empty " + column + " cell");
+  char* end = nullptr;
+  const double v = std::strtod(cell.c_str(), &end);
+  if (end != cell.c_str() + cell.size()) fail(where, column + " is not a number: \"" + cell + "\"");
+  if (!std::isfinite(v)) fail(where, column + " is not finite: \"" + cell + "\"");
+  return v;
+}
+
+}  // namespace
+
 std::vector<VolumeSample> read_volume_csv(const std::string& path) {
   std::ifstream in(path);
   if (!in) fail(path, std::string("cannot open: ") + std::strerror(errno));
+  if (std::filesystem::is_directory(path)) fail(path, "is a folder, not a CSV file");
   std::string line;
-  if (!std::getline(in, line)) fail(path, "empty file; expected header t_s,volume_ml");
+  if (!std::getline(in, line)) fail(path + ":1", "empty file; expected a header \"t_s,volume_ml\"");
+  if (line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);  // UTF-8 byte-order mark
   if (!line.empty() && line.back() == '\r') line.pop_back();
-  if (line != "t_s,volume_ml")
-    fail(path + ":1", "expected header \"t_s,volume_ml\", got \"" + line + "\"");
+  // Columns by name (spec §5): t_s and volume_ml wherever they are, the rest ignored.
+  const std::vector<std::string> header = split_cells(line);
+  char* end = nullptr;
+  std::strtod(header[0].c_str(), &end);
+  if (!header[0].empty() && end == header[0].c_str() + header[0].size())
+    fail(path + ":1",
+         "no header: the first line must name the columns (\"t_s,volume_ml\"), got \"" + line +
+             "\"");
+  int t_col = -1, v_col = -1;
+  for (int i = 0; i < static_cast<int>(header.size()); ++i) {
+    for (auto [name, col] : {std::pair{"t_s", &t_col}, std::pair{"volume_ml", &v_col}}) {
+      if (header[i] != name) continue;
+      if (*col >= 0) fail(path + ":1", std::string("column ") + name + " appears twice");
+      *col = i;
+    }
+  }
+  for (auto [name, col] : {std::pair{"t_s", t_col}, std::pair{"volume_ml", v_col}}) {
+    if (col < 0)
+      fail(path + ":1", std::string("header has no column ") + name +
+                            " (expected a header such as \"t_s,volume_ml\"), got \"" + line + "\"");
+  }
   std::vector<VolumeSample> out;
   int n = 1;
   while (std::getline(in, line)) {
@@ -28,19 +80,31 @@ std::vector<VolumeSample> read_volume_csv(const std::string& path) {
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.empty()) continue;
     const std::string where = path + ":" + std::to_string(n);
-    const size_t comma = line.find(',');
-    if (comma == std::string::npos) fail(where, "expected 't_s,volume_ml', got \"" + line + "\"");
-    char* end = nullptr;
-    const double t = std::strtod(line.c_str(), &end);
-    if (end != line.c_str() + comma || !std::isfinite(t))
-      fail(where, "bad t_s in \"" + line + "\"");
-    const char* vstart = line.c_str() + comma + 1;
-    double v = std::strtod(vstart, &end);
-    if (end == vstart || *end != '\0') fail(where, "bad volume_ml in \"" + line + "\"");
-    if (!out.empty() && !(t > out.back().t_s)) fail(where, "t_s must strictly increase");
+    const std::vector<std::string> cells = split_cells(line);
+    if (cells.size() != header.size())
+      fail(where, std::string(cells.size() < header.size() ? "too few" : "too many") +
+                      " cells: the header has " + std::to_string(header.size()) + ", got " +
+                      std::to_string(cells.size()) + " in \"" + line + "\"");
+    const double t = parse_cell(cells[t_col], "t_s", where);
+    const double v = parse_cell(cells[v_col], "volume_ml", where);
+    if (!out.empty() && !(t > out.back().t_s)) {
+      std::ostringstream msg;
+      msg << std::setprecision(9) << "t_s must strictly increase: " << t << " s after "
+          << out.back().t_s << " s";
+      fail(where, msg.str());
+    }
     out.push_back({t, v});
   }
+  if (in.bad()) fail(path, "read error");
   return out;
+}
+
+std::vector<VolumeSample> read_volume_curve(const std::string& path) {
+  std::vector<VolumeSample> curve = read_volume_csv(path);
+  if (curve.size() < 2)
+    fail(path, "fewer than two samples (the file has " + std::to_string(curve.size()) +
+                   "): a curve needs at least two");
+  return curve;
 }
 
 void write_volume_csv(const std::string& path, const std::vector<VolumeSample>& samples) {

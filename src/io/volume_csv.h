@@ -1,5 +1,5 @@
 #pragma once
-/// volume.csv and truth/volume.csv: header "t_s,volume_ml", one sample a row.
+/// volume.csv and truth/volume.csv (spec §5): header "t_s,volume_ml", one sample a row.
 #include <string>
 #include <vector>
 
@@ -7,7 +7,14 @@
 
 namespace breathcam {
 
+/// Columns are found by name: t_s and volume_ml must both be in the header,
+/// in any order; other columns (e.g. thorax_ml) are ignored. Throws Error
+/// naming file:line on a missing header or column, a row whose cell count
+/// differs from the header's, a cell that is not a finite number, or t_s not
+/// strictly increasing. Blank lines are skipped; a header alone gives no samples.
 std::vector<VolumeSample> read_volume_csv(const std::string& path);
+/// read_volume_csv for analysis: also throws Error unless there are at least two samples.
+std::vector<VolumeSample> read_volume_curve(const std::string& path);
 void write_volume_csv(const std::string& path, const std::vector<VolumeSample>& samples);
 
 }  // namespace breathcam

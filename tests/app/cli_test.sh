@@ -34,6 +34,42 @@ check process-auto-roi-too-short 1 "too few frames" -- "$bin" process "$dir/sim/
 check process 0 "volume samples" -- "$bin" process "$dir/sim/exp14" --rig "$dir/rig.json" --roi 0.06,-0.255,-0.02,0.36,-0.045,0.14 -o "$dir/out"
 [ "$(head -1 "$dir/out/volume.csv")" = "t_s,volume_ml" ] && echo "ok   volume-csv" || { echo "FAIL volume-csv"; fail=1; }
 grep -q '"format": "breathcam-report"' "$dir/out/report.json" && grep -q "<svg" "$dir/out/volume.svg" && echo "ok   report-and-plot" || { echo "FAIL report-and-plot"; fail=1; }
+# analyse: a curve on its own (spec §6), here a sine breath every 3 s, 60 s at 30 Hz, with
+# a regional column that the reader ignores; then process's own volume.csv.
+awk 'BEGIN { print "t_s,volume_ml,thorax_ml"; for (i = 0; i < 1800; i++) { t = i / 30; v = 1000 + 250 * (1 - cos(2 * 3.14159265 * t / 3)); printf "%.6f,%.4f,%.4f\n", t, v, v / 2 } }' > "$dir/sine.csv"
+check analyse 0 "RR  20.00" -- "$bin" analyse "$dir/sine.csv" -o "$dir/an"
+grep -q '"method": "curve"' "$dir/an/report.json" && grep -q '"cameras_used": \[\]' "$dir/an/report.json" && grep -q '"session": ".*sine.csv"' "$dir/an/report.json" && grep -q "<svg" "$dir/an/volume.svg" && echo "ok   analyse-report-and-plot" || { echo "FAIL analyse-report-and-plot"; fail=1; }
+"$bin" analyse "$dir/sine.csv" 2>&1 | grep -q "^wrote" && { echo "FAIL analyse-print-only: wrote files without -o"; fail=1; } || echo "ok   analyse-print-only"
+# A chest-depth curve falls on inspiration: --invert analyses it the right way up. Here a
+# ventilator's breath (1 s linear rise, exponential fall, every 3 s) as a camera in front
+# would see it: IT comes out 1 s only with --invert.
+awk 'BEGIN { print "t_s,volume_ml"; for (i = 0; i < 1800; i++) { t = i / 30; p = t - 3 * int(t / 3); v = p < 1 ? 500 * p : 500 * exp(-(p - 1) / 0.4); printf "%.6f,%.4f\n", t, 800 - v / 10 } }' > "$dir/depth.csv"
+check analyse-invert 0 "IT  \(0\.9[5-9]\|1\.0[0-4]\)" -- "$bin" analyse "$dir/depth.csv" --invert
+"$bin" analyse "$dir/depth.csv" 2>&1 | grep -q "IT  \(0\.9[5-9]\|1\.0[0-4]\)" && { echo "FAIL analyse-not-inverted: IT 1 s without --invert"; fail=1; } || echo "ok   analyse-not-inverted"
+check analyse-process-output 0 "samples over" -- "$bin" analyse "$dir/out/volume.csv" -o "$dir/an-p"
+grep -q '"method": "curve"' "$dir/an-p/report.json" && echo "ok   analyse-process-report" || { echo "FAIL analyse-process-report"; fail=1; }
+# Bad curves: exit 1, naming the file (and the line, where there is one).
+check analyse-missing 1 "^breathcam: error: .*nowhere.csv: cannot open" -- "$bin" analyse "$dir/nowhere.csv"
+printf 't_s,vol\n0,1\n0.1,2\n' > "$dir/bad-header.csv"
+check analyse-bad-header 1 "bad-header.csv:1: header has no column volume_ml" -- "$bin" analyse "$dir/bad-header.csv"
+printf '0,1\n0.1,2\n' > "$dir/no-header.csv"
+check analyse-no-header 1 "no-header.csv:1: no header" -- "$bin" analyse "$dir/no-header.csv"
+printf 't_s,volume_ml\n0,1\n0.1,nan\n0.2,2\n' > "$dir/nan.csv"
+check analyse-nan 1 "^breathcam: error: .*nan.csv:3: volume_ml is not finite" -- "$bin" analyse "$dir/nan.csv"
+printf 't_s,volume_ml\n0,1\ninf,2\n' > "$dir/inf-t.csv"
+check analyse-inf-time 1 "inf-t.csv:3: t_s is not finite" -- "$bin" analyse "$dir/inf-t.csv"
+printf 't_s,volume_ml\n0,1\n0.1\n' > "$dir/short-row.csv"
+check analyse-short-row 1 "short-row.csv:3: too few cells" -- "$bin" analyse "$dir/short-row.csv"
+printf 't_s,volume_ml\n0,1\n0.2,2\n0.1,3\n' > "$dir/backwards.csv"
+check analyse-time-backwards 1 "backwards.csv:4: t_s must strictly increase" -- "$bin" analyse "$dir/backwards.csv"
+printf 't_s,volume_ml\n0,1\n' > "$dir/one.csv"
+check analyse-one-sample 1 "one.csv: fewer than two samples" -- "$bin" analyse "$dir/one.csv"
+"$bin" analyse "$dir/one.csv" -o "$dir/an-bad" >/dev/null 2>&1
+[ ! -e "$dir/an-bad" ] && echo "ok   analyse-no-output-on-error" || { echo "FAIL analyse-no-output-on-error"; fail=1; }
+check analyse-help 0 "analyse \[OPTIONS\] curve" -- "$bin" analyse --help
+check analyse-help-invert 0 "--invert" -- "$bin" analyse --help
+check unknown-command nonzero '"frobnicate" is not a breathcam command; the commands are: .*analyse' -- "$bin" frobnicate x.csv
+check no-command nonzero "the commands are: simulate" -- "$bin"
 check process-poisson 0 "method poisson" -- "$bin" process "$dir/sim/exp14" --rig "$dir/rig.json" --method poisson --roi 0.06,-0.255,-0.02,0.36,-0.045,0.14 --save-frame 1 -o "$dir/outp"
 [ -s "$dir/outp/frame_000001_cloud.ply" ] && [ -s "$dir/outp/frame_000001_mesh.ply" ] && echo "ok   save-frame-ply" || { echo "FAIL save-frame-ply"; fail=1; }
 check process-poisson-roi-outside 1 "only 0 points inside the ROI" -- "$bin" process "$dir/sim/exp14" --rig "$dir/rig.json" --method poisson --roi 3,3,0,3.3,3.2,0.1 -o "$dir/outp2"
@@ -52,6 +88,9 @@ rm -r "$dir/sim/exp99"
 "$bin" simulate --preset paper-table1 --experiments 10 --duration 8 --fps 15 --out "$dir/mon" >/dev/null 2>&1
 roi10=0.06,-0.255,-0.02,0.36,-0.045,0.14
 "$bin" process "$dir/mon/exp10" --rig "$dir/mon/exp10/truth/rig.json" --roi $roi10 -o "$dir/mon-p" >/dev/null 2>&1
+# analyse reads process's volume.csv back and finds the same breaths.
+"$bin" analyse "$dir/mon-p/volume.csv" -o "$dir/mon-a" >/dev/null 2>&1
+[ "$(grep -c '"t_peak_s"' "$dir/mon-a/report.json")" = "$(grep -c '"t_peak_s"' "$dir/mon-p/report.json")" ] && grep -q '"t_peak_s"' "$dir/mon-p/report.json" && echo "ok   analyse-same-breaths" || { echo "FAIL analyse-same-breaths"; fail=1; }
 check monitor-session 0 "latency, frame in" -- "$bin" monitor "$dir/mon/exp10" --rig "$dir/mon/exp10/truth/rig.json" --roi $roi10 -o "$dir/mon-m"
 cmp -s "$dir/mon-p/report.json" "$dir/mon-m/report.json" && cmp -s "$dir/mon-p/volume.csv" "$dir/mon-m/volume.csv" && echo "ok   monitor-equals-process" || { echo "FAIL monitor-equals-process"; diff "$dir/mon-p/report.json" "$dir/mon-m/report.json" | head -5; fail=1; }
 grep -q '"type":"breath"' "$dir/mon-m/events.jsonl" && grep -q '"type":"summary"' "$dir/mon-m/events.jsonl" && echo "ok   monitor-events" || { echo "FAIL monitor-events"; fail=1; }

@@ -1,0 +1,74 @@
+// breathcam analyse: a volume-time curve on its own (spec §6), from breathcam
+// or any other instrument, → the breath analysis, report.json and the plot.
+#include <cstdio>
+#include <filesystem>
+#include <system_error>
+
+#include "app/breath_summary.h"
+#include "app/commands.h"
+#include "breath/breath_analysis.h"
+#include "io/error.h"
+#include "io/volume_csv.h"
+#include "report/report_json.h"
+#include "report/volume_plot.h"
+
+namespace fs = std::filesystem;
+
+namespace breathcam::app {
+
+namespace {
+
+struct AnalyseArgs {
+  std::string curve, out;
+  bool invert = false;
+};
+
+void run(const AnalyseArgs& a) {
+  std::vector<VolumeSample> curve = read_volume_curve(a.curve);
+  if (a.invert)
+    for (auto& s : curve) s.volume_ml = -s.volume_ml;
+  const BreathSummary breaths = analyse_breaths(curve);
+  const double duration_s = curve.back().t_s - curve.front().t_s;
+  std::printf("%s: %zu samples over %.1f s (%.1f Hz)%s\n", a.curve.c_str(), curve.size(),
+              duration_s, rate_hz(curve), a.invert ? ", sign inverted" : "");
+  print_breath_summary(breaths);
+  if (a.out.empty()) return;
+  const fs::path out(a.out);
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec) fail(a.out, "cannot create the output folder: " + ec.message());
+  ReportContext rc;
+  rc.session = a.curve;
+  rc.method = "curve";  // spec §6; no cameras
+  rc.duration_s = duration_s;
+  rc.volume_rate_hz = rate_hz(curve);
+  write_report_json((out / "report.json").string(), rc, breaths);
+  // The plot shows the curve as analysed (inverted with --invert), breaths marked on it.
+  write_volume_plot_svg((out / "volume.svg").string(), curve, breaths,
+                        fs::path(a.curve).filename().string() + " — curve");
+  std::printf("wrote %s: report.json, volume.svg\n", a.out.c_str());
+}
+
+}  // namespace
+
+void add_analyse_command(CLI::App& app) {
+  auto args = std::make_shared<AnalyseArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "analyse", "Analyse the breaths of a volume-time curve (volume.csv) from any instrument");
+  cmd->add_option("curve", args->curve,
+                  "CSV whose header names t_s (seconds, increasing) and volume_ml; other columns "
+                  "are ignored")
+      ->required();
+  cmd->add_option("-o,--out", args->out,
+                  "Output folder (report.json, volume.svg); without it, only print");
+  cmd->add_flag("--invert", args->invert,
+                "Flip the curve's sign before analysis, for curves that fall on inspiration: "
+                "e.g. the distance from a camera in front of the patient to the chest");
+  cmd->footer(
+      "A curve from a belt, a spirometer or another camera is analysed once written as t_s,"
+      "volume_ml; only its shape matters, so a unit other than mL just changes the volumes' "
+      "unit.");
+  cmd->callback([args] { run(*args); });
+}
+
+}  // namespace breathcam::app

@@ -1,0 +1,41 @@
+#include "app/breath_summary.h"
+
+#include <cstdio>
+#include <optional>
+
+namespace breathcam::app {
+
+double rate_hz(const std::vector<VolumeSample>& c) {
+  if (c.size() < 2) return 0.0;
+  const double span = c.back().t_s - c.front().t_s;
+  return span > 0 ? (c.size() - 1) / span : 0.0;
+}
+
+void print_breath_summary(const BreathSummary& breaths,
+                          const std::vector<std::string>& stage_warnings) {
+  // "RR  12.34 ± 0.56 /min": the SD left out where it is unknown (a spectral rate).
+  auto show = [](const char* name, const std::optional<double>& v, const std::optional<double>& sd,
+                 const char* unit, const char* f, const char* note = "") {
+    if (!v) return std::printf("%-3s n/a\n", name), void();
+    std::printf("%-3s ", name);
+    std::printf(f, *v);
+    if (sd) std::printf(" ± "), std::printf(f, *sd);
+    std::printf(" %s%s\n", unit, note);
+  };
+  std::printf("%zu breaths (noise %.2f mL rms a sample), quality %.2f\n", breaths.breaths.size(),
+              breaths.noise_ml, breaths.quality);
+  show("RR", breaths.rr_bpm, breaths.rr_sd_bpm, "/min", "%.2f",
+       breaths.rr_source == "spectrum" ? " (from the spectrum)" : "");
+  show("Vt", breaths.vt_ml, breaths.vt_sd_ml, "mL", "%.2f");
+  show("IT", breaths.it_s, breaths.it_sd_s, "s", "%.3f");
+  show("Te", breaths.te_s, breaths.te_sd_s, "s", "%.3f");
+  if (breaths.ie_ratio && *breaths.ie_ratio > 0)
+    std::printf("I:E 1:%.2f\n", 1 / *breaths.ie_ratio);
+  else
+    std::printf("I:E n/a\n");
+  show("MV", breaths.minute_volume_l_min, std::nullopt, "L/min", "%.2f");
+  for (const auto& w : stage_warnings) std::printf("warning: %s\n", w.c_str());
+  for (const auto& w : breaths.warnings) std::printf("warning: %s\n", w.c_str());
+}
+
+}  // namespace breathcam::app

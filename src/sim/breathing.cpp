@@ -14,11 +14,18 @@ constexpr double kPi = 3.14159265358979323846;
 double breath_volume(const Breath& b, double t) {
   const double s = t - b.t_start_s;
   if (s <= 0 || s >= b.ti_s + b.te_s) return 0;
-  if (s < b.ti_s) {
-    const double x = s / b.ti_s;
+  const double tf = b.flow_s();  // == ti_s exactly without a pause
+  if (s < tf) {
+    if (b.flow == InspiratoryFlow::Decelerating) {
+      // Pressure control: V = Vt·(1 − e^(−s/τi)) / (1 − e^(−tf/τi)), Vt exactly at tf.
+      const double taui = b.insp_tau_s > 0 ? b.insp_tau_s : b.tau_s;
+      return b.vt_ml * (std::expm1(-s / taui) / std::expm1(-tf / taui));
+    }
+    const double x = s / tf;
     return b.flow == InspiratoryFlow::Constant ? b.vt_ml * x
                                                : b.vt_ml * 0.5 * (1 - std::cos(kPi * x));
   }
+  if (s < b.ti_s) return b.vt_ml;  // end-inspiratory pause: the plateau
   // Passive exponential expiration, shifted and scaled so it meets the
   // baseline exactly at the end of the breath: peak-to-trough is vt_ml.
   const double e = s - b.ti_s;
@@ -34,6 +41,9 @@ BreathingCurve::BreathingCurve(std::vector<Breath> breaths) : breaths_(std::move
     const Breath& b = breaths_[i];
     if (!(b.ti_s > 0 && b.te_s > 0 && b.tau_s > 0 && b.vt_ml >= 0))
       throw Error("breathing curve: breath " + std::to_string(i) + " has non-positive timing");
+    if (!(b.pause_s >= 0 && b.pause_s < b.ti_s && b.insp_tau_s >= 0))
+      throw Error("breathing curve: breath " + std::to_string(i) +
+                  " needs 0 ≤ pause < IT and a non-negative inspiratory time constant");
     if (i > 0 && b.t_start_s < breaths_[i - 1].t_end_s() - 1e-9)
       throw Error("breathing curve: breath " + std::to_string(i) + " overlaps the previous one");
   }
@@ -43,10 +53,18 @@ BreathingCurve BreathingCurve::ventilator(const VentilatorSettings& s, double du
                                           double phase_s) {
   if (!(s.rr_bpm > 0 && s.it_s > 0 && s.it_s < 60.0 / s.rr_bpm))
     throw Error("ventilator: need 0 < IT < 60/RR");
+  if (!(s.pause_s >= 0 && s.pause_s < s.it_s))
+    throw Error("ventilator: need 0 ≤ pause < IT (the pause is part of IT)");
+  if (!(s.insp_tau_s >= 0))
+    throw Error("ventilator: the inspiratory time constant must not be negative");
   const double period = 60.0 / s.rr_bpm;
+  const InspiratoryFlow flow = s.mode == VentilationMode::PressureControl
+                                   ? InspiratoryFlow::Decelerating
+                                   : InspiratoryFlow::Constant;
+  const double insp_tau = s.insp_tau_s > 0 ? s.insp_tau_s : s.tau_s;
   std::vector<Breath> breaths;
   for (double t = -phase_s; t < duration_s + period; t += period) {
-    breaths.push_back({t, s.it_s, period - s.it_s, s.vt_ml, s.tau_s, InspiratoryFlow::Constant});
+    breaths.push_back({t, s.it_s, period - s.it_s, s.vt_ml, s.tau_s, flow, s.pause_s, insp_tau});
   }
   return BreathingCurve(std::move(breaths));
 }

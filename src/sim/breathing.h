@@ -1,6 +1,6 @@
 #pragma once
-/// Prescribed volume-time curves of the simulated patient: a volume-controlled
-/// ventilator, or spontaneous breathing with breath-to-breath variation and apnea.
+/// Prescribed volume-time curves of the simulated patient: a ventilator in volume
+/// or pressure control, or spontaneous breathing with breath-to-breath variation and apnea.
 #include <cstdint>
 #include <vector>
 
@@ -9,10 +9,21 @@ namespace breathcam::sim {
 enum class InspiratoryFlow {
   Constant,  ///< ventilator, volume control: square flow, linear volume rise
   HalfSine,  ///< spontaneous: sinusoidal flow, volume rises as (1 − cos)/2
+  /// ventilator, pressure control: flow decays as e^(−t/τi), volume rises as
+  /// Vt·(1 − e^(−t/τi)) / (1 − e^(−Tflow/τi)), reaching Vt exactly at the end of the flow
+  Decelerating,
 };
 
-/// One breath: inspiration over ti_s to vt_ml, then passive expiration over
-/// te_s back to the baseline (exactly). Peak at t_start_s + ti_s.
+enum class VentilationMode {
+  VolumeControl,    ///< constant inspiratory flow (InspiratoryFlow::Constant)
+  PressureControl,  ///< decelerating inspiratory flow (InspiratoryFlow::Decelerating)
+};
+
+/// One breath: inspiratory flow over ti_s − pause_s up to vt_ml, an end-inspiratory
+/// pause (no flow, volume held at vt_ml) for pause_s, then passive expiration over
+/// te_s back to the baseline (exactly). ti_s is the whole inspiratory time, pause
+/// included, as a ventilator's set IT; the volume first reaches its peak at
+/// t_peak_s() = t_start_s + ti_s − pause_s and stays there until t_start_s + ti_s.
 struct Breath {
   double t_start_s = 0;
   double ti_s = 0;
@@ -20,15 +31,23 @@ struct Breath {
   double vt_ml = 0;
   double tau_s = 0.3;  ///< expiratory time constant (R·C of the lung)
   InspiratoryFlow flow = InspiratoryFlow::Constant;
-  double t_peak_s() const { return t_start_s + ti_s; }
+  double pause_s = 0;     ///< end-inspiratory pause, part of ti_s; 0 ≤ pause_s < ti_s
+  double insp_tau_s = 0;  ///< Decelerating: inspiratory time constant τi; 0: same as tau_s
+  /// When the volume first reaches vt_ml: the end of the inspiratory flow.
+  double t_peak_s() const { return t_start_s + (ti_s - pause_s); }
+  /// How long the inspiratory flow lasts (ti_s without the pause).
+  double flow_s() const { return ti_s - pause_s; }
   double t_end_s() const { return t_start_s + ti_s + te_s; }
 };
 
 struct VentilatorSettings {
   double vt_ml = 500;  ///< set tidal volume
   double rr_bpm = 20;  ///< set rate
-  double it_s = 0.9;   ///< set inspiratory time
+  double it_s = 0.9;   ///< set inspiratory time, the end-inspiratory pause included
   double tau_s = 0.4;  ///< expiratory time constant of the (test) lung
+  VentilationMode mode = VentilationMode::VolumeControl;
+  double insp_tau_s = 0;  ///< pressure control: inspiratory time constant τi; 0: same as tau_s
+  double pause_s = 0;     ///< end-inspiratory pause within it_s (either mode); 0 ≤ pause_s < it_s
 };
 
 struct Apnea {

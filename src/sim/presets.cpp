@@ -34,14 +34,16 @@ Board default_board() {
 }
 
 std::vector<std::string> preset_names() {
-  return {"paper-table1", "spontaneous", "apnea", "adult-ventilated"};
+  return {"paper-table1", "spontaneous", "apnea", "adult-ventilated", "pressure-control"};
 }
 
 std::string preset_help() {
   return "paper-table1: the paper's 14 ventilator settings on an infant manikin (exp01…exp14)\n"
          "spontaneous: an infant breathing on its own, variable rate/volume/IT (spont01)\n"
          "apnea: an infant breathing on its own with a 25 s apnea from t = 20 s (apnea01)\n"
-         "adult-ventilated: an adult torso, ventilator 500 mL, 15 /min, IT 1.0 s (adult01)";
+         "adult-ventilated: an adult torso, ventilator 500 mL, 15 /min, IT 1.0 s (adult01)\n"
+         "pressure-control: the infant manikin, pressure control (decelerating flow), 3 settings, "
+         "one with a 0.3 s end-inspiratory pause (pc01…pc03)";
 }
 
 Roi hand_roi(const PhantomShape& s) {
@@ -147,6 +149,43 @@ Preset make_preset(const std::string& name, const PresetOptions& o) {
     add(name == "apnea" ? "apnea01" : "spont01", s, std::nullopt,
         "simulated spontaneous breathing, infant, mean RR 40 /min, Vt 30 mL" +
             std::string(name == "apnea" ? ", apnea 20–45 s" : "") + tag);
+  } else if (name == "pressure-control") {
+    // Pressure control on the paper's infant manikin (a test lung, like
+    // paper-table1). The ventilator delivers the set Vt; IT includes the pause.
+    struct PcRow {
+      const char* folder;
+      const char* mode;
+      double vt_ml, rr_bpm, it_s, insp_tau_s, tau_s, pause_s;
+    };
+    const PcRow rows[] = {{"pc01", "adult", 450, 16, 1.0, 0.25, 0.4, 0.0},
+                          {"pc02", "pediatric", 80, 30, 0.6, 0.12, 0.15, 0.0},
+                          {"pc03", "adult", 400, 20, 1.0, 0.2, 0.4, 0.3}};
+    uint64_t k = 0;
+    for (const PcRow& row : rows) {
+      SessionSpec s;
+      s.scene = scene;
+      s.seed = mix_seed(o.seed, 300 + k++);
+      s.cameras = session_cameras(s.seed);
+      s.duration_s = o.duration_s;
+      s.ir = o.ir;
+      VentilatorSettings v;
+      v.mode = VentilationMode::PressureControl;
+      v.vt_ml = row.vt_ml;
+      v.rr_bpm = row.rr_bpm;
+      v.it_s = row.it_s;
+      v.insp_tau_s = row.insp_tau_s;
+      v.tau_s = row.tau_s;
+      v.pause_s = row.pause_s;
+      s.ventilator = v;
+      std::ostringstream notes;
+      notes << "simulated pressure control, " << row.mode << " mode: Vt " << row.vt_ml << " mL, RR "
+            << row.rr_bpm << " /min, IT " << row.it_s << " s";
+      if (row.pause_s > 0)
+        notes << " (" << row.it_s - row.pause_s << " s flow + " << row.pause_s
+              << " s end-inspiratory pause)";
+      notes << ", τi " << row.insp_tau_s << " s, τe " << row.tau_s << " s" << tag;
+      add(row.folder, s, Reference{v.vt_ml, v.rr_bpm, v.it_s}, notes.str());
+    }
   } else {
     SessionSpec s;
     s.scene = scene;

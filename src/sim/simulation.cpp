@@ -173,7 +173,7 @@ std::vector<TrueBreath> SimulatedSession::true_breaths() const {
   if (!breathing_) return out;
   for (const Breath& b : breathing_->breaths())
     if (b.t_peak_s() >= 0 && b.t_peak_s() <= spec_.duration_s)
-      out.push_back({b.t_start_s, b.t_peak_s(), b.t_end_s(), b.vt_ml, b.ti_s});
+      out.push_back({b.t_start_s, b.t_peak_s(), b.t_end_s(), b.vt_ml, b.ti_s, b.pause_s});
   return out;
 }
 
@@ -216,10 +216,10 @@ void write_truth(const SimulatedSession& s, const std::string& dir, const WriteO
   fs::create_directories(truth);
   if (s.scene().torso()) write_volume_csv((truth / "volume.csv").string(), s.truth_curve(100.0));
   std::ostringstream b;
-  b << "t_start_s,t_peak_s,t_end_s,vt_ml,it_s\n" << std::fixed << std::setprecision(6);
+  b << "t_start_s,t_peak_s,t_end_s,vt_ml,it_s,pause_s\n" << std::fixed << std::setprecision(6);
   for (const auto& br : s.true_breaths())
     b << br.t_start_s << ',' << br.t_peak_s << ',' << br.t_end_s << ',' << br.vt_ml << ','
-      << br.it_s << '\n';
+      << br.it_s << ',' << br.pause_s << '\n';
   std::ofstream((truth / "breaths.csv").string()) << b.str();
   write_rig((truth / "rig.json").string(), s.true_rig(o.rig_board.value_or(Board{})));
 }

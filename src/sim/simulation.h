@@ -31,9 +31,12 @@ struct SessionSpec {
   IrModel ir_model;
 };
 
-/// A true breath as the simulator made it (for validation only).
+/// A true breath as the simulator made it (for validation only). it_s is the
+/// whole inspiratory time, end-inspiratory pause included; t_peak_s is when the
+/// volume first reaches its peak, t_start_s + it_s − pause_s.
 struct TrueBreath {
   double t_start_s, t_peak_s, t_end_s, vt_ml, it_s;
+  double pause_s = 0;
 };
 
 class SimulatedSession {

@@ -31,6 +31,9 @@ const std::string& dashboard_page() {
   .num .value { font-size:56px; font-weight:700; font-variant-numeric: tabular-nums; }
   .num .unit { font-size:18px; color:var(--dim); margin-left:6px; }
   .num .last { color:var(--dim); font-size:14px; }
+  .small { display:grid; grid-template-columns: repeat(3, 1fr); gap:12px; margin:8px 18px 0; font-size:20px; font-variant-numeric: tabular-nums; }
+  .small > div { background:var(--panel); border-radius:8px; padding:8px 16px; }
+  .small .label { color:var(--dim); font-size:14px; margin-right:6px; }
   #plot { display:block; width:calc(100% - 36px); height:260px; margin:12px 18px; background:var(--panel); border-radius:8px; }
   #log { margin:0 18px 18px; background:var(--panel); border-radius:8px; padding:8px 14px; font-size:14px; max-height:220px; overflow:auto; }
   #log div { padding:2px 0; border-bottom:1px solid #222b35; font-variant-numeric: tabular-nums; }
@@ -44,6 +47,11 @@ const std::string& dashboard_page() {
   <div class="num"><div class="label">Respiratory rate (last minute)</div><span class="value" id="rr">–</span><span class="unit">/min</span><div class="last" id="rr-last"></div></div>
   <div class="num"><div class="label">Tidal volume (last minute)</div><span class="value" id="vt">–</span><span class="unit">mL</span><div class="last" id="vt-last"></div></div>
   <div class="num"><div class="label">Inspiratory time (last minute)</div><span class="value" id="it">–</span><span class="unit">s</span><div class="last" id="it-last"></div></div>
+</div>
+<div class="small">
+  <div><span class="label">Expiratory time</span> <span id="te">–</span> s</div>
+  <div><span class="label">I:E</span> <span id="ie">–</span></div>
+  <div><span class="label">Minute volume</span> <span id="mv">–</span> L/min</div>
 </div>
 <canvas id="plot"></canvas>
 <div id="log"></div>
@@ -59,6 +67,9 @@ function showFigures(f) {
   $("rr").textContent = fmt(f.rr_bpm, 1);
   $("vt").textContent = fmt(f.vt_ml, 1);
   $("it").textContent = fmt(f.it_s, 2);
+  $("te").textContent = fmt(f.te_s, 2);
+  $("ie").textContent = f.ie_ratio ? "1:" + fmt(1 / f.ie_ratio, 1) : "–";
+  $("mv").textContent = fmt(f.minute_volume_l_min, 2);
   $("rr-last").textContent = f.last_rr_bpm != null ? "last breath " + fmt(f.last_rr_bpm, 1) : "";
   $("vt-last").textContent = f.last_vt_ml != null ? "last breath " + fmt(f.last_vt_ml, 1) : "";
   $("it-last").textContent = f.last_it_s != null ? "last breath " + fmt(f.last_it_s, 2) : "";

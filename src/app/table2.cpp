@@ -10,7 +10,8 @@ std::string pm(const std::optional<double>& v, const std::optional<double>& sd, 
   if (!v) return "n/a";
   char a[40], b[40];
   std::snprintf(a, sizeof a, f, *v);
-  std::snprintf(b, sizeof b, f, sd ? *sd : 0.0);
+  if (!sd) return a;  // a rate from the spectrum has no SD
+  std::snprintf(b, sizeof b, f, *sd);
   return std::string(a) + " ± " + b;
 }
 
@@ -41,13 +42,23 @@ void print_table(const std::string& method, const std::vector<Row>& rows, Rmsd& 
   std::printf(
       "\n%s — Vt (mL), RR (/min), IT (s): reference | breathcam mean ± SD | paper's Table 2\n",
       method.c_str());
-  std::printf("%-8s | %6s %17s %17s | %5s %15s %15s | %5s %15s %15s\n", "session", "Vt",
-              "breathcam", "paper", "RR", "breathcam", "paper", "IT", "breathcam", "paper");
+  std::printf("%-8s | %6s %17s %17s | %5s %15s %15s | %5s %15s %15s | %5s %6s %5s %4s\n", "session",
+              "Vt", "breathcam", "paper", "RR", "breathcam", "paper", "IT", "breathcam", "paper",
+              "Te", "I:E", "MV", "q");
   for (const Row& r : rows) {
     if (!r.reference) continue;
     const Reference& ref = *r.reference;
-    std::string bv = "FAILED", br = "", bi = "";
+    std::string bv = "FAILED", br = "", bi = "", extra = "";
     if (r.result) {
+      // breathcam's own Te, I:E, minute volume and quality (no reference has them)
+      const BreathSummary& b = *r.result;
+      extra =
+          " | " + (b.te_s ? num("%5.2f", *b.te_s) : std::string("  n/a")) + " " +
+          (b.ie_ratio && *b.ie_ratio > 0 ? num("1:%-4.1f", 1 / *b.ie_ratio)
+                                         : std::string("   n/a")) +
+          " " +
+          (b.minute_volume_l_min ? num("%5.2f", *b.minute_volume_l_min) : std::string("  n/a")) +
+          " " + num("%4.2f", b.quality);
       bv = pm(r.result->vt_ml, r.result->vt_sd_ml, "%.2f");
       br = pm(r.result->rr_bpm, r.result->rr_sd_bpm, "%.2f");
       bi = pm(r.result->it_s, r.result->it_sd_s, "%.3f");
@@ -61,9 +72,9 @@ void print_table(const std::string& method, const std::vector<Row>& rows, Rmsd& 
       paper.add(ref.vt_ml, ref.rr_bpm, ref.it_s, r.paper->paper_vt_ml, r.paper->paper_rr_bpm,
                 r.paper->paper_it_s);
     }
-    std::printf("%-8s | %6.1f %17s %17s | %5.1f %15s %15s | %5.2f %15s %15s\n", r.name.c_str(),
+    std::printf("%-8s | %6.1f %17s %17s | %5.1f %15s %15s | %5.2f %15s %15s%s\n", r.name.c_str(),
                 ref.vt_ml, bv.c_str(), pv.c_str(), ref.rr_bpm, br.c_str(), pr.c_str(), ref.it_s,
-                bi.c_str(), pi.c_str());
+                bi.c_str(), pi.c_str(), extra.c_str());
     if (!r.result) std::printf("         | %s\n", r.error.c_str());
   }
   auto cell = [](const std::optional<double>& v, const char* f) {

@@ -78,7 +78,8 @@ void run(const ValidateArgs& a) {
   vj["sessions"] = nlohmann::ordered_json::array();
   std::string csv =
       "session,method,ref_vt_ml,ref_rr_bpm,ref_it_s,vt_ml,vt_sd_ml,rr_bpm,rr_sd_bpm,it_s,it_sd_s,"
-      "breaths,paper_vt_ml,paper_rr_bpm,paper_it_s,error\n";
+      "te_s,ie_ratio,minute_volume_l_min,rr_source,quality,breaths,paper_vt_ml,paper_rr_bpm,"
+      "paper_it_s,error\n";
   auto opt = [](const std::optional<double>& v) {
     return v ? nlohmann::ordered_json(*v) : nlohmann::ordered_json(nullptr);
   };
@@ -136,11 +137,19 @@ void run(const ValidateArgs& a) {
       else
         j["reference"] = nullptr;
       if (r.result) {
-        j["result"] = {
-            {"vt_ml", opt(r.result->vt_ml)},       {"vt_sd_ml", opt(r.result->vt_sd_ml)},
-            {"rr_bpm", opt(r.result->rr_bpm)},     {"rr_sd_bpm", opt(r.result->rr_sd_bpm)},
-            {"it_s", opt(r.result->it_s)},         {"it_sd_s", opt(r.result->it_sd_s)},
-            {"breaths", r.result->breaths.size()}, {"warnings", r.result->warnings}};
+        j["result"] = {{"vt_ml", opt(r.result->vt_ml)},
+                       {"vt_sd_ml", opt(r.result->vt_sd_ml)},
+                       {"rr_bpm", opt(r.result->rr_bpm)},
+                       {"rr_sd_bpm", opt(r.result->rr_sd_bpm)},
+                       {"it_s", opt(r.result->it_s)},
+                       {"it_sd_s", opt(r.result->it_sd_s)},
+                       {"te_s", opt(r.result->te_s)},
+                       {"ie_ratio", opt(r.result->ie_ratio)},
+                       {"minute_volume_l_min", opt(r.result->minute_volume_l_min)},
+                       {"rr_source", r.result->rr_source},
+                       {"quality", r.result->quality},
+                       {"breaths", r.result->breaths.size()},
+                       {"warnings", r.result->warnings}};
         j["error"] = nullptr;
       } else {
         j["result"] = nullptr;
@@ -160,11 +169,14 @@ void run(const ValidateArgs& a) {
                              "," + num("%.6g", r.reference->it_s)
                        : std::string(",,")) +
           "," +
-          (r.result ? csvnum(r.result->vt_ml) + "," + csvnum(r.result->vt_sd_ml) + "," +
-                          csvnum(r.result->rr_bpm) + "," + csvnum(r.result->rr_sd_bpm) + "," +
-                          csvnum(r.result->it_s) + "," + csvnum(r.result->it_sd_s) + "," +
-                          std::to_string(r.result->breaths.size())
-                    : std::string(",,,,,,")) +
+          (r.result
+               ? csvnum(r.result->vt_ml) + "," + csvnum(r.result->vt_sd_ml) + "," +
+                     csvnum(r.result->rr_bpm) + "," + csvnum(r.result->rr_sd_bpm) + "," +
+                     csvnum(r.result->it_s) + "," + csvnum(r.result->it_sd_s) + "," +
+                     csvnum(r.result->te_s) + "," + csvnum(r.result->ie_ratio) + "," +
+                     csvnum(r.result->minute_volume_l_min) + "," + r.result->rr_source + "," +
+                     num("%.3f", r.result->quality) + "," + std::to_string(r.result->breaths.size())
+               : std::string(",,,,,,,,,,,")) +
           "," +
           (r.paper ? num("%.6g", r.paper->paper_vt_ml) + "," + num("%.6g", r.paper->paper_rr_bpm) +
                          "," + num("%.6g", r.paper->paper_it_s)

@@ -249,11 +249,15 @@ void BreathMonitor::update_figures() {
   for (const auto& b : breaths_)
     if (b.t_peak_s >= from) w.push_back(&b);
   f.breaths = static_cast<int>(w.size());
-  double vt = 0, it = 0;
-  for (const auto* b : w) vt += b->vt_ml / w.size(), it += b->it_s / w.size();
+  double vt = 0, it = 0, te = 0;
+  for (const auto* b : w)
+    vt += b->vt_ml / w.size(), it += b->it_s / w.size(), te += b->te_s / w.size();
   f.vt_ml = vt;
   f.it_s = it;
+  f.te_s = te;
+  if (te > 0) f.ie_ratio = it / te;
   if (w.size() >= 2) f.rr_bpm = 60 * (w.size() - 1) / (w.back()->t_peak_s - w.front()->t_peak_s);
+  if (f.rr_bpm) f.minute_volume_l_min = vt * *f.rr_bpm / 1000;
   const BreathEvent& last = breaths_.back();
   f.last_vt_ml = last.vt_ml;
   f.last_it_s = last.it_s;

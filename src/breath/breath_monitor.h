@@ -34,6 +34,9 @@ struct BreathMonitorOptions {
 /// in it), and the latest breath's own.
 struct RollingFigures {
   std::optional<double> rr_bpm, vt_ml, it_s;
+  std::optional<double> te_s;                 ///< mean expiratory time
+  std::optional<double> ie_ratio;             ///< mean IT ÷ mean Te
+  std::optional<double> minute_volume_l_min;  ///< Vt × RR ÷ 1000
   std::optional<double> last_vt_ml, last_it_s;
   std::optional<double> last_rr_bpm;  ///< 60 / the last peak-to-peak interval
   int breaths = 0;                    ///< in the window

@@ -34,8 +34,7 @@ void summarise(BreathSummary& r, const std::vector<double>& swing, double smooth
   const std::optional<double> spectral = r.spectral.rate_bpm;
   const bool short_curve =
       t_last - t_first < 3 * 60 / o.rate.min_bpm;  // too short for 4 slow breaths
-  const bool clear =
-      r.detection_snr >= o.clear_breath_snr && (n >= 4 || (!spectral && short_curve && n > 0));
+  const bool clear = r.detection_snr >= o.clear_breath_snr && (n >= 4 || (short_curve && n > 0));
 
   // Eq. 4–6: distances between consecutive peaks.
   std::vector<double> d;     // between adjacent breaths: none across a motion artefact

@@ -49,7 +49,8 @@ struct RateEstimate {
   std::string note;        ///< why there is no rate, or the sub-harmonic chosen
 };
 
-/// curve: ≥ 8 samples, t increasing (resampled at its median interval). The
+/// curve: ≥ 8 samples, t increasing (resampled at its median interval), at
+/// least two periods of min_bpm long (30 s by default; shorter: no rate). The
 /// periodogram (linear trend and a 30 s moving mean removed, Hann window) is
 /// searched over the band up to 0.4 × the sampling rate. Its highest peak is
 /// the rate when it is significant against the curve's own white noise and

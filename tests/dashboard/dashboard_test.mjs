@@ -71,6 +71,10 @@ try {
   const n1 = await breaths();
   const vt1 = await page.textContent("#vt");
   check(/^\d+(\.\d)?$/.test(vt1), `Vt is a number (${vt1} mL)`);
+  const [te, ie, mv] = [await page.textContent("#te"), await page.textContent("#ie"),
+                        await page.textContent("#mv")];
+  check(/^\d+\.\d\d$/.test(te) && /^1:\d+\.\d$/.test(ie) && /^\d+\.\d\d$/.test(mv),
+        `Te, I:E and minute volume shown (${te} s, ${ie}, ${mv} L/min)`);
   await page.waitForFunction((n) => Number(document.getElementById("breaths").textContent) > n,
     n1, { timeout: 20000 });
   check(await breaths() > n1, `the numbers change as breaths arrive (${n1} → ${await breaths()})`);

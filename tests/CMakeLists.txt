@@ -24,6 +24,7 @@ endif()
 breathcam_test(sim_tests
   SOURCES sim/breathing_test.cpp sim/phantom_test.cpp sim/sensor_test.cpp sim/board_render_test.cpp
           sim/simulation_test.cpp
+          sim/chest_depth_test.cpp
   LIBS breathcam::sim breathcam::calib)
 
 # The command line, end to end (exit codes and messages).
@@ -39,6 +40,7 @@ breathcam_test(surface_tests
 
 breathcam_test(breath_tests
   SOURCES breath/breath_analysis_test.cpp breath/breath_monitor_test.cpp
+          breath/chest_depth_analysis_test.cpp
   LIBS breathcam::breath breathcam::sim)
 
 breathcam_test(report_tests

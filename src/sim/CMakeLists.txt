@@ -9,6 +9,7 @@ add_library(breathcam_sim
   scene.cpp
   ir.cpp
   simulation.cpp
+  chest_depth.cpp
   presets.cpp)
 add_library(breathcam::sim ALIAS breathcam_sim)
 target_include_directories(breathcam_sim PUBLIC ${PROJECT_SOURCE_DIR}/src)

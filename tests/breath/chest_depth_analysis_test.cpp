@@ -1,0 +1,92 @@
+// The breath analysis on D435-like chest-depth curves (sim/chest_depth.h):
+// adults breathing paced at 10 and 15 /min, 65 s at 15 fps, seen from 1, 2 and
+// 3 m, where the per-sample noise of the chest's mean depth is about the breath
+// itself (SNR ≈ 1.5 at 2 m, ≈ 0.65 at 3 m). Goal: RR within 1 /min of the true
+// rate, and never off by a factor of 1.5 or more. Where the curve's SNR is
+// below 1 (3 m here) the rule is "null rather than wrong": a rate,
+// when given, must meet the goal, but none may be given.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include "breath/breath_analysis.h"
+#include "sim/chest_depth.h"
+
+namespace breathcam {
+namespace {
+
+// 60·(n − 1) / (last peak − first peak) over the true breaths inside the curve.
+double true_rate(const sim::ChestDepthCurve& r) {
+  const double t0 = r.curve.front().t_s, t1 = r.curve.back().t_s;
+  double first = 0, last = 0;
+  int n = 0;
+  for (const sim::Breath& b : r.breaths)
+    if (b.t_start_s >= t0 && b.t_end_s() <= t1) {
+      if (n++ == 0) first = b.t_peak_s();
+      last = b.t_peak_s();
+    }
+  return n > 1 ? 60.0 * (n - 1) / (last - first) : 0.0;
+}
+
+// Every case is printed (RR found against the truth); the goal is asserted for each.
+void check_distance(double distance_m) {
+  int failed = 0;
+  for (int ri = 0; ri < 2; ++ri) {
+    const double rr = ri == 0 ? 10 : 15;
+    for (int k = 1; k <= 3; ++k) {
+      sim::ChestDepthOptions o;
+      o.distance_m = distance_m;
+      o.rr_bpm = rr;
+      // A fresh noise draw for every case (the noise depends on the seed only).
+      o.seed = static_cast<uint64_t>(100 * distance_m + 10 * ri + k);
+      const sim::ChestDepthCurve r = sim::chest_depth_curve(o);
+      const double truth = true_rate(r);
+      const BreathSummary s = analyse_breaths(r.curve);
+      std::string warnings;
+      for (const auto& w : s.warnings) warnings += (warnings.empty() ? "" : "; ") + w;
+      const bool ok = s.rr_bpm && std::abs(*s.rr_bpm - truth) <= 1.0 &&
+                      std::max(*s.rr_bpm / truth, truth / *s.rr_bpm) < 1.5;
+      failed += !ok;
+      std::printf(
+          "%.0f m, %2.0f /min, seed %3d: SNR %.2f (A %.2f mm, σ %.2f mm) | true %.3f "
+          "| RR %s (%+.3f) source %s, quality %.2f, %zu breaths%s%s\n",
+          distance_m, rr, static_cast<int>(o.seed), r.snr(), r.amplitude_mm, r.noise_sd_mm, truth,
+          s.rr_bpm ? std::to_string(*s.rr_bpm).substr(0, 6).c_str() : "none",
+          s.rr_bpm ? *s.rr_bpm - truth : NAN, s.rr_source.empty() ? "-" : s.rr_source.c_str(),
+          s.quality, s.breaths.size(), ok ? "" : "  <-- MISSES THE GOAL",
+          warnings.empty() ? "" : (" | " + warnings).c_str());
+      ASSERT_GT(truth, 0);
+      if (r.snr() >= 1) {
+        EXPECT_TRUE(s.rr_bpm.has_value()) << distance_m << " m, " << rr << " /min, seed " << o.seed;
+      }
+      if (!s.rr_bpm) continue;
+      EXPECT_NEAR(*s.rr_bpm, truth, 1.0) << distance_m << " m, " << rr << " /min, seed " << o.seed;
+      EXPECT_LT(std::max(*s.rr_bpm / truth, truth / *s.rr_bpm), 1.5)
+          << distance_m << " m, " << rr << " /min, seed " << o.seed;
+    }
+  }
+  std::printf("%.0f m: %d of 6 cases miss the goal\n", distance_m, failed);
+}
+
+// Seed 101 (10 /min) once gave 11.02 against 9.85: breaths split where the
+// posture drift bends the curve, clear (13 σ) but unlike the rhythm's count;
+// such breaths now give way to the robust rhythm (max_count_mismatch).
+TEST(ChestDepthAnalysis, RateAtOneMetre) {
+  check_distance(1.0);
+}
+TEST(ChestDepthAnalysis, RateAtTwoMetres) {
+  check_distance(2.0);
+}
+// SNR 0.61–0.66 a sample: 15 /min, seeds 311–313 give no RR (breaths at
+// 2.9–3.6 σ of the smoothed noise, the rhythm not significant): null, not
+// wrong, but a miss against the held-out recordings' goal (docs/breath.md).
+// The 10 /min cases are within 0.31 /min.
+TEST(ChestDepthAnalysis, RateAtThreeMetres) {
+  check_distance(3.0);
+}
+
+}  // namespace
+}  // namespace breathcam

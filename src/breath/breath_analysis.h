@@ -37,6 +37,10 @@ struct BreathOptions {
   /// alone when its rhythm is robust and the breaths found at that rate
   /// number at least this share of what it expects over the curve.
   double spectrum_min_breath_share = 0.75;
+  /// Clear breaths whose count differs from a robust rhythm's by more than
+  /// this share, with no pause among them, are not trusted either (split by
+  /// drift or merged).
+  double max_count_mismatch = 0.05;
   /// The detection SNR at which quality is 0.5 (with the rhythm confirmed).
   double quality_half_snr = 5;
   /// The breath count agrees with the spectral rate when it is within half a
@@ -91,7 +95,8 @@ struct BreathSummary {
   std::string rr_source;
   /// 0–1, how clearly the curve shows breathing (docs/breath.md): the
   /// breaths' detection SNR d as d² / (d² + quality_half_snr²), halved when
-  /// the breath count and the spectral rate disagree or either is missing.
+  /// the breath count and the spectral rate disagree or either is missing
+  /// (not for a curve too short for a spectral rate).
   double quality = 0;
   double noise_ml = 0;  ///< σ of the sample-to-sample noise
   /// The breaths' median rise/fall on the smoothed curve ÷ its noise σ.

@@ -34,7 +34,7 @@ void summarise(BreathSummary& r, const std::vector<double>& swing, double smooth
   const std::optional<double> spectral = r.spectral.rate_bpm;
   const bool short_curve =
       t_last - t_first < 3 * 60 / o.rate.min_bpm;  // too short for 4 slow breaths
-  const bool clear = r.detection_snr >= o.clear_breath_snr && (n >= 4 || (short_curve && n > 0));
+  bool clear = r.detection_snr >= o.clear_breath_snr && (n >= 4 || (short_curve && n > 0));
 
   // Eq. 4–6: distances between consecutive peaks.
   std::vector<double> d;     // between adjacent breaths: none across a motion artefact
@@ -63,7 +63,18 @@ void summarise(BreathSummary& r, const std::vector<double>& swing, double smooth
                      std::abs(static_cast<double>(d.size()) - expected) <=
                          std::max(0.5, o.rate_agreement * expected);
   const double q = r.detection_snr * r.detection_snr;
-  r.quality = (q / (q + o.quality_half_snr * o.quality_half_snr)) * (agree ? 1.0 : 0.5);
+  // Halved without the rhythm's confirmation, unless the curve is too short
+  // to have one.
+  r.quality = (q / (q + o.quality_half_snr * o.quality_half_snr)) *
+              (agree || !r.spectral.searched ? 1.0 : 0.5);
+  // Clear breaths far from a robust rhythm's count with no pause among them
+  // were split (drift, a posture change) or merged: not trusted either.
+  const double md = d.empty() ? 0 : median(d);
+  bool pause = false;
+  for (double x : d) pause = pause || x > 2.5 * md;
+  const bool contradicted = !agree && spectral && r.spectral.robust && !d.empty() && !pause &&
+                            std::abs(d.size() / expected - 1) > o.max_count_mismatch;
+  if (contradicted) clear = false;
 
   if (!agree && !clear) {
     // Breaths this weak are trusted only when their count matches the rhythm.
@@ -76,6 +87,16 @@ void summarise(BreathSummary& r, const std::vector<double>& swing, double smooth
     if (spectral && r.spectral.robust && n >= o.spectrum_min_breath_share * n_expected) {
       r.rr_bpm = *spectral;
       r.rr_source = "spectrum";
+      if (contradicted) {
+        r.warnings.push_back(
+            fmt("%.0f breaths between the first and last peak where the curve's clear rhythm "
+                "(%.1f /min) has ",
+                static_cast<double>(d.size()), *spectral) +
+            fmt("%.1f, and no pause: breaths split or merged (drift, posture), RR from the "
+                "spectrum; Vt and times not reported",
+                expected));
+        return;
+      }
       r.quality = std::min(r.quality, 0.5 * (1 - r.spectral.false_alarm) *
                                           (q / (q + o.quality_half_snr * o.quality_half_snr)));
       r.warnings.push_back(
@@ -146,9 +167,10 @@ void summarise(BreathSummary& r, const std::vector<double>& swing, double smooth
   }
   if (r.vt_ml && r.rr_bpm) r.minute_volume_l_min = *r.vt_ml * *r.rr_bpm / 1000;
   if (r.quality < 0.5)
-    r.warnings.push_back(fmt("low quality %.2f: breaths at %.1f σ of the smoothed noise", r.quality,
-                             r.detection_snr) +
-                         (agree ? "" : ", not confirmed by the curve's rhythm"));
+    r.warnings.push_back(
+        fmt("low quality %.2f: breaths at %.1f σ of the smoothed noise", r.quality,
+            r.detection_snr) +
+        (agree || !r.spectral.searched ? "" : ", not confirmed by the curve's rhythm"));
 }
 
 }  // namespace breathcam::detail

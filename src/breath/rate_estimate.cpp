@@ -43,16 +43,18 @@ RateEstimate estimate_rate(const std::vector<VolumeSample>& curve, const RateOpt
   const detail::Uniform u = detail::resample(curve);
   const int n = static_cast<int>(u.v.size());
   const double span = n * u.dt;
-  // The whole band or nothing: two cycles of its slowest rate in the curve
-  // (a band cut short from below would take a slow breath's harmonic for
-  // its rate), and well below the Nyquist rate.
+  // The whole band or nothing: two cycles of its slowest rate in the curve,
+  // less 5 % (a monitor's 30 s window, its samples jittered), since a band
+  // cut short from below would take a slow breath's harmonic for its rate;
+  // and well below the Nyquist rate.
   const double f_lo = o.min_bpm / 60;
   const double f_hi = std::min(o.max_bpm / 60, 0.4 / u.dt);
-  if (span < 2 / f_lo - 1e-9 || !(f_hi > 1.5 * f_lo)) {
+  if (span < 0.95 * 2 / f_lo || !(f_hi > 1.5 * f_lo)) {
     r.note = fmt("the curve (%.1f s at %.1f Hz) is too short or too coarse for a spectral rate",
                  span, 1 / u.dt);
     return r;
   }
+  r.searched = true;
 
   // Drift out: a least-squares line, then a moving mean over two periods of
   // the band's slowest rate (it passes the band, it stops slow posture drift).

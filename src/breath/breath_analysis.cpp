@@ -218,11 +218,10 @@ BreathSummary analyse_breaths(const std::vector<VolumeSample>& curve, const Brea
     for (int i = std::max(0, ext[k].i - 2 * hs);
          i <= std::min(static_cast<int>(u.v.size()) - 1, ext[k].i + 2 * hs); ++i)
       if ((ext[k].peak ? 1 : -1) * (u.v[i] - u.v[c]) > 0) c = i;
-    // It stays between its neighbours: halfway to each at most (on a rounded
-    // trough the fit can otherwise walk up the next rise).
-    const int lo = k > 0 ? (ext[k - 1].i + ext[k].i + 1) / 2 : 0;
-    const int hi =
-        k + 1 < ext.size() ? (ext[k].i + ext[k + 1].i) / 2 : static_cast<int>(u.v.size()) - 1;
+    // It stays strictly between its neighbours (on a rounded trough the fit
+    // can otherwise walk up the next rise and past its peak).
+    const int lo = k > 0 ? ext[k - 1].i + 1 : 0;
+    const int hi = k + 1 < ext.size() ? ext[k + 1].i - 1 : static_cast<int>(u.v.size()) - 1;
     Refined f = refine(u, c, w, ext[k].peak);
     for (int iter = 0; iter < 6; ++iter) {
       const int c2 = static_cast<int>(std::lround((f.t - u.t0) / u.dt));
@@ -276,6 +275,14 @@ BreathSummary analyse_breaths(const std::vector<VolumeSample>& curve, const Brea
     r = std::clamp(std::max({r, c + 3, ci + 3}), 0, n_u - 1);
     const Refined f = refine_window(curve, u.t(l) - 0.5 * u.dt, u.t(r) + 0.5 * u.dt, u.dt, pk);
     if (f.ok) at[k] = f;
+  }
+  // A refinement that lands out of order (past a neighbour's refined time)
+  // failed: that extremum keeps its light copy's sample, so that the breath
+  // is still counted.
+  for (size_t k = 0; k < ext.size(); ++k) {
+    const bool after_prev = k == 0 || at[k].t > at[k - 1].t;
+    const bool before_next = k + 1 == ext.size() || at[k].t < u.t(ext[k + 1].i);
+    if (!(after_prev && before_next)) at[k] = {u.t(ext[k].i), u.v[ext[k].i], false};
   }
   // Extrema within a window of the recording's ends may be cut breaths: not used.
   const double t_first = u.t(w), t_last = u.t(static_cast<double>(u.v.size()) - 1 - w);

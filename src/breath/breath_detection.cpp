@@ -95,18 +95,6 @@ Filter detection_filter(double dt, double noise, const RateEstimate& rate, const
   return best;
 }
 
-// x minus its centred moving mean over m samples (fewer at the ends).
-std::vector<double> minus_moving_mean(const std::vector<double>& x, int m) {
-  const int n = static_cast<int>(x.size()), h = m / 2;
-  std::vector<double> prefix(n + 1, 0.0), out(n);
-  for (int i = 0; i < n; ++i) prefix[i + 1] = prefix[i] + x[i];
-  for (int i = 0; i < n; ++i) {
-    const int a = std::max(0, i - h), b = std::min(n - 1, i + h);
-    out[i] = x[i] - (prefix[b + 1] - prefix[a]) / (b - a + 1);
-  }
-  return out;
-}
-
 // Peaks (troughs) closer together than min_sep samples are one breath: the
 // lower peak (the higher trough) and the shallower of the extrema beside it
 // go, until none are that close. Alternation is kept.
@@ -155,6 +143,17 @@ std::vector<double> smooth(const std::vector<double>& x, int h) {
   return box(box(x));
 }
 
+std::vector<double> minus_moving_mean(const std::vector<double>& x, int h) {
+  const int n = static_cast<int>(x.size());
+  std::vector<double> prefix(n + 1, 0.0), out(n);
+  for (int i = 0; i < n; ++i) prefix[i + 1] = prefix[i] + x[i];
+  for (int i = 0; i < n; ++i) {
+    const int a = std::max(0, i - h), b = std::min(n - 1, i + h);
+    out[i] = x[i] - (prefix[b + 1] - prefix[a]) / (b - a + 1);
+  }
+  return out;
+}
+
 double kernel_norm(int h) {
   std::vector<double> delta(4 * h + 1, 0.0);
   delta[2 * h] = 1;
@@ -172,7 +171,7 @@ Detection detect_extrema(const Uniform& u, double noise, const RateEstimate& rat
   d.s = smooth(u.v, F.h);
   d.sigma = noise * kernel_norm(F.h);
   if (F.m > 0) {
-    d.s = minus_moving_mean(d.s, F.m);
+    d.s = minus_moving_mean(d.s, F.m / 2);  // m = 2h + 1
     d.sigma = noise * noise_gain(F, u.dt);
   }
   const std::vector<double>& s = d.s;

@@ -15,24 +15,7 @@
 
 namespace breathcam {
 
-namespace {
-
 using detail::fmt;
-
-// x minus its centred moving mean over 2h + 1 samples (shorter at the ends):
-// a high-pass whose response is zero at 0 Hz and close to one above 1 / window.
-std::vector<double> remove_moving_mean(const std::vector<double>& x, int h) {
-  const int n = static_cast<int>(x.size());
-  std::vector<double> prefix(n + 1, 0.0), out(n);
-  for (int i = 0; i < n; ++i) prefix[i + 1] = prefix[i] + x[i];
-  for (int i = 0; i < n; ++i) {
-    const int a = std::max(0, i - h), b = std::min(n - 1, i + h);
-    out[i] = x[i] - (prefix[b + 1] - prefix[a]) / (b - a + 1);
-  }
-  return out;
-}
-
-}  // namespace
 
 RateEstimate estimate_rate(const std::vector<VolumeSample>& curve, const RateOptions& o) {
   RateEstimate r;
@@ -66,7 +49,7 @@ RateEstimate estimate_rate(const std::vector<VolumeSample>& curve, const RateOpt
     const double b = den > 0 ? (n * stv - st * sv) / den : 0, a = (sv - b * st) / n;
     for (int i = 0; i < n; ++i) x[i] -= a + b * i;
   }
-  x = remove_moving_mean(x, static_cast<int>(std::lround(1 / (o.min_bpm / 60) / u.dt)));
+  x = detail::minus_moving_mean(x, static_cast<int>(std::lround(1 / (o.min_bpm / 60) / u.dt)));
   // A movement of the patient is a short excursion far larger than any
   // breath; its power spreads over the band and can cancel the breath's own.
   // Samples whose lightly smoothed value lies beyond transient_mads × the

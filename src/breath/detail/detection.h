@@ -16,6 +16,9 @@ struct Extremum {
 
 /// Centred moving average of 2h + 1 samples, applied twice (a zero-phase triangle).
 std::vector<double> smooth(const std::vector<double>& x, int h);
+/// x minus its centred moving mean over 2h + 1 samples (fewer at the ends):
+/// a high-pass whose response is zero at 0 Hz and at multiples of 1 / window.
+std::vector<double> minus_moving_mean(const std::vector<double>& x, int h);
 /// The L2 norm of smooth()'s kernel for half-width h: the factor by which it
 /// scales white noise's σ.
 double kernel_norm(int h);

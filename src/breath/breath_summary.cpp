@@ -105,6 +105,12 @@ void summarise(BreathSummary& r, const std::vector<double>& swing, double smooth
               "reported (the breaths are marked, unconfirmed)",
               *spectral));
       return;
+    } else if (contradicted) {
+      r.warnings.push_back(
+          fmt("%.0f clear breaths between the first and last peak where the curve's rhythm "
+              "(%.1f /min) has ",
+              static_cast<double>(d.size()), *spectral) +
+          fmt("%.1f, and too few breaths found for that rhythm alone: nothing reported", expected));
     } else {
       r.warnings.push_back(
           "the curve does not clearly show breathing: " + found +

@@ -12,6 +12,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libpng-dev
   libcpp-httplib-dev
+  libceres-dev
   chromium
 )
 

@@ -39,7 +39,7 @@ breathcam_test(surface_tests
   LIBS breathcam::surface)
 
 breathcam_test(breath_tests
-  SOURCES breath/breath_analysis_test.cpp breath/breath_monitor_test.cpp
+  SOURCES breath/breath_analysis_test.cpp breath/breath_fit_test.cpp breath/breath_monitor_test.cpp
           breath/chest_depth_analysis_test.cpp
   LIBS breathcam::breath breathcam::sim)
 

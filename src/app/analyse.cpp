@@ -6,6 +6,7 @@
 
 #include "app/breath_summary.h"
 #include "app/commands.h"
+#include "app/pipeline.h"
 #include "breath/breath_analysis.h"
 #include "io/error.h"
 #include "io/volume_csv.h"
@@ -21,13 +22,16 @@ namespace {
 struct AnalyseArgs {
   std::string curve, out;
   bool invert = false;
+  BreathFitOptions fit;
 };
 
 void run(const AnalyseArgs& a) {
   std::vector<VolumeSample> curve = read_volume_curve(a.curve);
   if (a.invert)
     for (auto& s : curve) s.volume_ml = -s.volume_ml;
-  const BreathSummary breaths = analyse_breaths(curve);
+  BreathOptions options;
+  options.fit = a.fit;
+  const BreathSummary breaths = analyse_breaths(curve, options);
   const double duration_s = curve.back().t_s - curve.front().t_s;
   std::printf("%s: %zu samples over %.1f s (%.1f Hz)%s\n", a.curve.c_str(), curve.size(),
               duration_s, rate_hz(curve), a.invert ? ", sign inverted" : "");
@@ -64,6 +68,7 @@ void add_analyse_command(CLI::App& app) {
   cmd->add_flag("--invert", args->invert,
                 "Flip the curve's sign before analysis, for curves that fall on inspiration: "
                 "e.g. the distance from a camera in front of the patient to the chest");
+  add_breath_fit_flags(cmd, args->fit, "auto");
   cmd->footer(
       "A curve from a belt, a spirometer or another camera is analysed once written as t_s,"
       "volume_ml; only its shape matters, so a unit other than mL just changes the volumes' "

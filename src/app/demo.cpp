@@ -30,6 +30,7 @@ struct DemoArgs {
   int threads = 0;
   double poisson_seconds = 6;
   std::vector<int> poisson_experiments = {7, 14};  // 30 and 50 /min: several breaths in 6 s
+  BreathFitOptions fit;  // --inspiratory-flow: constant, the paper's volume control
 };
 
 double since(std::chrono::steady_clock::time_point t0) {
@@ -94,6 +95,11 @@ void run(const DemoArgs& a) {
       "simulated infant manikin,\ntwo Kinect v2 cameras at 45°, 1 m, default sensor model, seed "
       "%llu. Everything runs in memory; nothing reads the simulator's truth.\n",
       static_cast<unsigned long long>(a.seed));
+  static const char* const flows[] = {"auto (fitted)", "constant (volume control)",
+                                      "decelerating (pressure control)", "sinusoidal"};
+  std::printf("Breaths: %s; inspiratory flow %s.\n",
+              a.fit.enabled ? "whole-breath least-squares fit" : "local extremum fits",
+              flows[static_cast<int>(a.fit.flow)]);
 
   // 1. Calibration from the simulated board session.
   auto t0 = std::chrono::steady_clock::now();
@@ -112,6 +118,7 @@ void run(const DemoArgs& a) {
   const sim::Preset p7 = preset(7, 60, a.seed);
   std::vector<std::optional<Roi>> rois(p7.sessions.size() - 1);
   PipelineOptions hf;
+  hf.breath.fit = a.fit;
   const auto rows7 = run_stage("heightfield 7 fps", p7, cal.rig, hf, rois, true, threads,
                                out / "heightfield-7fps");
   const double s7 = since(t0);
@@ -143,6 +150,7 @@ void run(const DemoArgs& a) {
   std::vector<std::optional<Roi>> prois;
   for (int e : pe) prois.push_back(rois[e - 1]);
   PipelineOptions po;
+  po.breath.fit = a.fit;
   po.method = "poisson";
   po.jobs = threads;
   const auto rowsp =
@@ -188,6 +196,9 @@ void add_demo_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "demo", "Simulate the paper's protocol in memory, calibrate, process, compare with Table 2");
   cmd->add_flag("--full", args->full, "poisson on all 14 experiments, 60 s each (slow)");
+  // The paper's ventilator ran in volume control, as the simulated one does:
+  // the flow profile a user of that ventilator knows and can give.
+  add_breath_fit_flags(cmd, args->fit, "constant");
   cmd->add_option("--seed", args->seed, "Simulation seed")->capture_default_str();
   cmd->add_option("-o,--out", args->out, "Output folder")->capture_default_str();
   cmd->add_option("--threads", args->threads, "Worker threads (0: one a core)")

@@ -218,7 +218,9 @@ void run(const MonitorArgs& a) {
 
   auto source = src.make_source();
   HeightfieldStage stage(source->cameras(), src.rig, *src.roi, a.pipeline, a.out);
-  BreathMonitor monitor(a.monitor);
+  BreathMonitorOptions mo = a.monitor;
+  mo.breath = a.pipeline.breath;  // the final summary as process makes it
+  BreathMonitor monitor(mo);
   std::vector<double> latency_ms;
   size_t warnings_seen = 0;
   const auto wall0 = Clock::now();

@@ -277,7 +277,7 @@ PipelineResult run_pipeline(const SourceFactory& make_source, const Rig& rig,
   res.warnings = c.warnings;
   res.cameras_used = c.cameras_used;
   res.coverage = c.coverage_sum / c.samples.size();
-  res.breaths = analyse_breaths(res.curve);
+  res.breaths = analyse_breaths(res.curve, a.breath);
   return res;
 }
 
@@ -312,7 +312,22 @@ void print_pipeline_summary(const PipelineOptions& a, const PipelineResult& r) {
   print_breath_summary(r.breaths, r.warnings);
 }
 
+void add_breath_fit_flags(CLI::App* cmd, BreathFitOptions& o, const std::string& flow_default) {
+  o.flow = parse_flow_profile(flow_default);
+  cmd->add_option_function<std::string>(
+         "--inspiratory-flow", [&o](const std::string& v) { o.flow = parse_flow_profile(v); },
+         "The inspiratory flow profile of the breath fit: auto (fitted), constant (volume "
+         "control), decelerating (pressure control), sinusoidal (spontaneous)")
+      ->default_str(flow_default)
+      ->check(CLI::IsMember({"auto", "constant", "decelerating", "sinusoidal"}));
+  cmd->add_flag_callback(
+      "--no-breath-fit", [&o] { o.enabled = false; },
+      "Each breath's volumes and times from local fits around its extrema only, not from the "
+      "least-squares fit of the whole breath (docs/breath.md)");
+}
+
 void add_pipeline_flags(CLI::App* cmd, PipelineOptions& o, bool with_method) {
+  add_breath_fit_flags(cmd, o.breath.fit, "auto");
   if (with_method)
     cmd->add_option("--method", o.method, "Volume method")
         ->capture_default_str()

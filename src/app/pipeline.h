@@ -29,6 +29,7 @@ struct PipelineOptions {
   double max_step_mm = 20;
   int jobs = 0;
   PoissonVolumeOptions poisson;
+  BreathOptions breath;  ///< the breath analysis of the curve
   bool progress = true;  ///< progress lines on stderr
 };
 
@@ -90,5 +91,7 @@ Roi parse_roi_flag(const std::vector<double>& values);
 SourceFactory session_depth_frames(const Session& session);
 /// --method and the methods' flags, shared by the commands that process.
 void add_pipeline_flags(CLI::App* cmd, PipelineOptions& o, bool with_method = true);
+/// --inspiratory-flow (default flow_default) and --no-breath-fit, into o.
+void add_breath_fit_flags(CLI::App* cmd, BreathFitOptions& o, const std::string& flow_default);
 
 }  // namespace breathcam::app

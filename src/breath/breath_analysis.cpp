@@ -286,7 +286,8 @@ BreathSummary analyse_breaths(const std::vector<VolumeSample>& curve, const Brea
   }
   // Extrema within a window of the recording's ends may be cut breaths: not used.
   const double t_first = u.t(w), t_last = u.t(static_cast<double>(u.v.size()) - 1 - w);
-  std::vector<double> swing;  // each breath's rise or fall on the smoothed curve, the lesser
+  std::vector<double> swing;         // each breath's rise or fall on the smoothed curve, the lesser
+  std::vector<BreathGuess> guesses;  // each breath's extrema, for the whole-breath fit
   for (size_t k = 1; k + 1 < ext.size(); ++k) {
     if (!ext[k].peak || ext[k - 1].peak || ext[k + 1].peak) continue;
     if (at[k - 1].t < t_first || at[k + 1].t > t_last) continue;
@@ -302,6 +303,7 @@ BreathSummary analyse_breaths(const std::vector<VolumeSample>& curve, const Brea
     b.it_s = b.t_peak_s - b.t_start_s;
     b.te_s = b.t_end_s - b.t_peak_s;
     r.breaths.push_back(b);
+    guesses.push_back({b.t_start_s, b.t_peak_s, b.t_end_s, at[k - 1].v, at[k].v, at[k + 1].v});
     const std::vector<double>& sd = det.s;  // how clearly the detection saw it
     const auto& e = det.extrema;
     swing.push_back(std::min(sd[e[k].i] - sd[e[k - 1].i], sd[e[k].i] - sd[e[k + 1].i]));
@@ -313,11 +315,13 @@ BreathSummary analyse_breaths(const std::vector<VolumeSample>& curve, const Brea
     const double limit = o.max_vt_factor * median(vts);
     std::vector<BreathEvent> kept;
     std::vector<double> kept_swing;
+    std::vector<BreathGuess> kept_guesses;
     for (size_t k = 0; k < r.breaths.size(); ++k) {
       const BreathEvent& b = r.breaths[k];
       if (b.vt_ml <= limit) {
         kept.push_back(b);
         kept_swing.push_back(swing[k]);
+        kept_guesses.push_back(guesses[k]);
         continue;
       }
       r.artefacts_s.push_back(b.t_peak_s);
@@ -327,6 +331,24 @@ BreathSummary analyse_breaths(const std::vector<VolumeSample>& curve, const Brea
     }
     r.breaths = std::move(kept);
     swing = std::move(kept_swing);
+    guesses = std::move(kept_guesses);
+  }
+  // Every sample of a breath informs its figures: the whole-breath fit
+  // replaces the local extremum fits where it succeeds.
+  const std::vector<FittedBreath> fits = fit_breaths(curve, guesses, r.noise_ml, o.fit);
+  for (size_t k = 0; k < r.breaths.size(); ++k) {
+    const FittedBreath& f = fits[k];
+    if (!f.ok) continue;
+    BreathEvent& b = r.breaths[k];
+    b.t_start_s = f.t_start_s;
+    b.t_peak_s = f.t_peak_s;
+    b.t_end_s = f.t_end_s;
+    b.insp_ml = f.insp_ml;
+    b.exp_ml = f.exp_ml;
+    b.vt_ml = 0.5 * (b.insp_ml + b.exp_ml);
+    b.it_s = b.t_peak_s - b.t_start_s;
+    b.te_s = b.t_end_s - b.t_peak_s;
+    b.fit_rms_ml = f.fit_rms_ml;
   }
   detail::summarise(r, swing, det.sigma, curve.front().t_s, curve.back().t_s, o);
   return r;

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "breath/breath_fit.h"
 #include "breath/rate_estimate.h"
 #include "io/types.h"
 
@@ -14,6 +15,9 @@ namespace breathcam {
 struct BreathOptions {
   /// The typical rate, from the whole curve's spectrum, before detection.
   RateOptions rate;
+  /// Each breath's volumes and times from a fit of the whole breath
+  /// (breath_fit.h) started at the local extremum fits below.
+  BreathFitOptions fit;
   /// Detection only: the curve is smoothed (zero phase) so that noise does
   /// not make extra extrema; volumes and times are measured on the unsmoothed
   /// curve. The smoothing window is at least smooth_s…
@@ -58,8 +62,9 @@ struct BreathOptions {
   /// variation exceeds this (breathing too irregular for one rate).
   double max_period_cv = 0.6;
   /// Vt and the times are not reported when the mean breath is below this
-  /// many σ of the per-sample noise: each extremum is taken from a local fit,
-  /// which noise that size biases (the rate stays, from the breaths' timing).
+  /// many σ of the per-sample noise: noise that size biases them, the local
+  /// fits by +20…+60 %, the whole-breath fit by up to +13 % (the rate stays,
+  /// from the breaths' timing).
   double min_snr = 3.0;
   /// A "breath" over this × the median breath's Vt is a motion artefact (the
   /// patient moved): not counted, with a warning. Sighs stay under it.
@@ -73,6 +78,9 @@ struct BreathEvent {
   double vt_ml = 0;  ///< (insp + exp) / 2
   double it_s = 0;   ///< t_peak − t_start
   double te_s = 0;   ///< t_end − t_peak
+  /// rms of the samples about the whole-breath fit; null where the breath
+  /// comes from the local extremum fits (fit off or failed).
+  std::optional<double> fit_rms_ml;
 };
 
 /// The recording's figures; std::nullopt where they cannot be measured

@@ -178,7 +178,9 @@ void BreathMonitor::analyse(std::vector<MonitorEvent>& out, bool final) {
   const auto first = at_or_after(curve_, now - o_.analysis_span_s);
   const std::vector<VolumeSample> recent(first, curve_.cend());
   if (recent.size() < 8) return;
-  const BreathSummary r = analyse_breaths(recent, o_.breath);
+  BreathOptions live = o_.breath;
+  live.fit.enabled = false;
+  const BreathSummary r = analyse_breaths(recent, live);
   std::vector<double> periods;
   for (size_t k = 1; k < r.breaths.size(); ++k)
     periods.push_back(r.breaths[k].t_peak_s - r.breaths[k - 1].t_peak_s);

@@ -36,15 +36,15 @@ std::string report_json(const ReportContext& c, const BreathSummary& b) {
       b.rr_source.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(b.rr_source);
   j["quality"] = b.quality;
   j["breaths"] = nlohmann::ordered_json::array();
-  for (const BreathEvent& e : b.breaths)
-    j["breaths"].push_back({{"t_start_s", e.t_start_s},
-                            {"t_peak_s", e.t_peak_s},
-                            {"t_end_s", e.t_end_s},
-                            {"insp_ml", e.insp_ml},
-                            {"exp_ml", e.exp_ml},
-                            {"vt_ml", e.vt_ml},
-                            {"it_s", e.it_s},
-                            {"te_s", e.te_s}});
+  for (const BreathEvent& e : b.breaths) {
+    nlohmann::ordered_json breath = {{"t_start_s", e.t_start_s}, {"t_peak_s", e.t_peak_s},
+                                     {"t_end_s", e.t_end_s},     {"insp_ml", e.insp_ml},
+                                     {"exp_ml", e.exp_ml},       {"vt_ml", e.vt_ml},
+                                     {"it_s", e.it_s},           {"te_s", e.te_s}};
+    // Spec §5.1: only breaths the whole-breath fit measured carry it.
+    if (e.fit_rms_ml) breath["fit_rms_ml"] = *e.fit_rms_ml;
+    j["breaths"].push_back(breath);
+  }
   std::vector<std::string> warnings = c.warnings;
   warnings.insert(warnings.end(), b.warnings.begin(), b.warnings.end());
   j["warnings"] = warnings;

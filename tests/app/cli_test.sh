@@ -68,6 +68,7 @@ check analyse-one-sample 1 "one.csv: fewer than two samples" -- "$bin" analyse "
 [ ! -e "$dir/an-bad" ] && echo "ok   analyse-no-output-on-error" || { echo "FAIL analyse-no-output-on-error"; fail=1; }
 check analyse-help 0 "analyse \[OPTIONS\] curve" -- "$bin" analyse --help
 check analyse-help-invert 0 "--invert" -- "$bin" analyse --help
+check analyse-bad-flow nonzero "inspiratory-flow" -- "$bin" analyse "$dir/one.csv" --inspiratory-flow square
 check unknown-command nonzero '"frobnicate" is not a breathcam command; the commands are: .*analyse' -- "$bin" frobnicate x.csv
 check no-command nonzero "the commands are: simulate" -- "$bin"
 check process-poisson 0 "method poisson" -- "$bin" process "$dir/sim/exp14" --rig "$dir/rig.json" --method poisson --roi 0.06,-0.255,-0.02,0.36,-0.045,0.14 --save-frame 1 -o "$dir/outp"
@@ -91,6 +92,9 @@ roi10=0.06,-0.255,-0.02,0.36,-0.045,0.14
 # analyse reads process's volume.csv back and finds the same breaths.
 "$bin" analyse "$dir/mon-p/volume.csv" -o "$dir/mon-a" >/dev/null 2>&1
 [ "$(grep -c '"t_peak_s"' "$dir/mon-a/report.json")" = "$(grep -c '"t_peak_s"' "$dir/mon-p/report.json")" ] && grep -q '"t_peak_s"' "$dir/mon-p/report.json" && echo "ok   analyse-same-breaths" || { echo "FAIL analyse-same-breaths"; fail=1; }
+grep -q '"fit_rms_ml"' "$dir/mon-a/report.json" && echo "ok   analyse-fit-rms" || { echo "FAIL analyse-fit-rms"; fail=1; }
+"$bin" analyse "$dir/mon-p/volume.csv" --no-breath-fit -o "$dir/mon-a2" >/dev/null 2>&1
+! grep -q '"fit_rms_ml"' "$dir/mon-a2/report.json" && grep -q '"t_peak_s"' "$dir/mon-a2/report.json" && echo "ok   analyse-no-breath-fit" || { echo "FAIL analyse-no-breath-fit"; fail=1; }
 check monitor-session 0 "latency, frame in" -- "$bin" monitor "$dir/mon/exp10" --rig "$dir/mon/exp10/truth/rig.json" --roi $roi10 -o "$dir/mon-m"
 cmp -s "$dir/mon-p/report.json" "$dir/mon-m/report.json" && cmp -s "$dir/mon-p/volume.csv" "$dir/mon-m/volume.csv" && echo "ok   monitor-equals-process" || { echo "FAIL monitor-equals-process"; diff "$dir/mon-p/report.json" "$dir/mon-m/report.json" | head -5; fail=1; }
 grep -q '"type":"breath"' "$dir/mon-m/events.jsonl" && grep -q '"type":"summary"' "$dir/mon-m/events.jsonl" && echo "ok   monitor-events" || { echo "FAIL monitor-events"; fail=1; }

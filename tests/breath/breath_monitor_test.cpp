@@ -43,8 +43,17 @@ TEST(BreathMonitor, StreamedBreathsMatchTheWholeCurve) {
     const bool adult = vt > 100;
     const auto c = ventilator(vt, adult ? 20 : 40, adult ? 0.9 : 0.5, adult ? 0.4 : 0.15, 90);
     BreathMonitor m;
-    const Events r = stream(m, sample(c, 90, 30, 2.2, 3));
-    const BreathSummary whole = m.summary();
+    const auto curve = sample(c, 90, 30, 2.2, 3);
+    const Events r = stream(m, curve);
+    // Live breaths come from the local extremum fits (no whole-breath fit on
+    // every window): the same analysis of the whole curve is their reference.
+    BreathOptions local;
+    local.fit.enabled = false;
+    const BreathSummary whole = analyse_breaths(curve, local);
+    // The monitor's summary is process's analysis, the whole-breath fit with it.
+    const BreathSummary fitted = m.summary();
+    ASSERT_TRUE(fitted.vt_ml);
+    EXPECT_NEAR(*fitted.vt_ml, vt, 0.01 * vt + 0.3) << vt << " mL";
     const auto live = r.of(MonitorEvent::Kind::Breath);
     ASSERT_EQ(live.size(), whole.breaths.size()) << vt << " mL";
     // Each breath's fit windows follow the recent median period, which may

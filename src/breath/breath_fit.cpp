@@ -1,0 +1,457 @@
+#include "breath/breath_fit.h"
+
+#include "io/error.h"
+
+#include <ceres/ceres.h>
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <memory>
+
+namespace breathcam {
+
+namespace {
+
+// One segment's parameters. Breath segments use all but kSlope (except the
+// run's first, whose kSlope is the line before its onset); the run's closing
+// segment (after its last trough) uses kT0, kLevel and kSlope only.
+enum Slot { kT0, kLogTi, kLevel, kRise, kAsymptote, kLogTau, kSlope, kSlots };
+// The run's inspiratory flow profile: g = (1 − w)·decaying(κ) + w·sinusoidal.
+enum ShapeSlot { kKappa, kMix, kShapeSlots };
+
+// (1 − e^(−κx)) / (1 − e^(−κ)), with its κ → 0 limit x (series below 1e-4).
+template <typename T>
+T decaying(const T& x, const T& kappa) {
+  using std::abs;
+  using std::expm1;
+  if (abs(kappa) < T(1e-4)) return x + kappa * x * (T(1) - x) / T(2);
+  return expm1(-kappa * x) / expm1(-kappa);
+}
+
+template <typename T>
+T sinusoidal(const T& x) {
+  using std::cos;
+  return (T(1) - cos(T(M_PI) * x)) / T(2);
+}
+
+template <typename T>
+T inspiratory_shape(const T& x, const T* shape) {
+  return (T(1) - shape[kMix]) * decaying(x, shape[kKappa]) + shape[kMix] * sinusoidal(x);
+}
+
+// The value of breath segment p at time t (t ≥ its onset).
+template <typename T>
+T breath_value(const T* p, const T* shape, const T& t) {
+  using std::exp;
+  const T s = t - p[kT0], ti = exp(p[kLogTi]);
+  if (s < ti) return p[kLevel] + p[kRise] * inspiratory_shape(s / ti, shape);
+  return p[kAsymptote] + (p[kLevel] + p[kRise] - p[kAsymptote]) * exp(-(s - ti) / exp(p[kLogTau]));
+}
+
+// Before the run's first onset: the previous expiration's tail, with the
+// first breath's τ, towards the asymptote held in its kSlope slot.
+template <typename T>
+T before_run(const T* first, const T& t) {
+  using std::exp;
+  return first[kSlope] +
+         (first[kLevel] - first[kSlope]) * exp((first[kT0] - t) / exp(first[kLogTau]));
+}
+
+// After the run's last trough: the next inspiration, as long as the last
+// breath's, of the run's shape, its rise held in the closing segment's kSlope.
+template <typename T>
+T after_run(const T* last, const T* closing, const T* shape, const T& t) {
+  using std::exp;
+  using std::min;
+  const T x = min((t - closing[kT0]) / exp(last[kLogTi]), T(1));
+  return closing[kLevel] + closing[kSlope] * inspiratory_shape(x, shape);
+}
+
+// A sample's residual. Its segment is whichever of (k−1, k, k+1) holds t
+// under the current onsets; k is where it started. Segments 0…m−1 are
+// breaths, m the closing line.
+struct SampleResidual {
+  int k, m;
+  double t, v, sigma;
+  template <typename T>
+  bool operator()(const T* prev, const T* cur, const T* next, const T* shape, T* r) const {
+    r[0] = (value(prev, cur, next, shape) - T(v)) / T(sigma);
+    return true;
+  }
+  template <typename T>
+  T value(const T* prev, const T* cur, const T* next, const T* shape) const {
+    const T tt(t);
+    if (tt < cur[kT0]) {
+      if (k == 0) return before_run(cur, tt);
+      return breath_value(prev, shape, tt);
+    }
+    if (k == m) return after_run(prev, cur, shape, tt);
+    if (tt >= next[kT0]) {
+      if (k + 1 == m) return after_run(cur, next, shape, tt);
+      return breath_value(next, shape, tt);
+    }
+    return breath_value(cur, shape, tt);
+  }
+};
+// The same at the run's ends, where a neighbour is absent.
+struct SampleFirst {  // k == 0: (cur, next)
+  SampleResidual s;
+  template <typename T>
+  bool operator()(const T* cur, const T* next, const T* shape, T* r) const {
+    return s(cur, cur, next, shape, r);
+  }
+};
+struct SampleLast {  // k == m: (prev, cur)
+  SampleResidual s;
+  template <typename T>
+  bool operator()(const T* prev, const T* cur, const T* shape, T* r) const {
+    return s(prev, cur, cur, shape, r);
+  }
+};
+
+// Continuity: breath k−1's expiration arrives at segment k's level at its onset.
+struct Continuity {
+  double weight;
+  template <typename T>
+  bool operator()(const T* prev, const T* cur, const T* shape, T* r) const {
+    r[0] = (breath_value(prev, shape, cur[kT0]) - cur[kLevel]) * T(weight);
+    return true;
+  }
+};
+
+using Params = std::vector<std::array<double, kSlots>>;
+using Shape = std::array<double, kShapeSlots>;
+
+double sum_squares_between(const std::vector<VolumeSample>& curve, const Params& p,
+                           const Shape& shape, int k, int* count) {
+  double ss = 0;
+  int n = 0;
+  for (const VolumeSample& s : curve) {
+    if (s.t_s < p[k][kT0] || s.t_s >= p[k + 1][kT0]) continue;
+    const double d = breath_value(p[k].data(), shape.data(), s.t_s) - s.volume_ml;
+    ss += d * d;
+    ++n;
+  }
+  *count = n;
+  return ss;
+}
+
+// A start for one breath, found by search rather than taken from the
+// guesses (which at low SNR sit in another basin of the least squares): over
+// a fixed window from just past the previous peak to just before the guessed
+// end, every onset t0 and peak t0 + ti on a grid, every τ of a geometric
+// ladder and each of four shapes, with the levels solved exactly (variable
+// projection): before t0 the previous expiration cE + ca·e^(−(t − ta)/τ), then
+// the model. A coarse pass, then a fine one around its best.
+struct GridStart {
+  double t0 = 0, ti = 0, tau = 0, level = 0, rise = 0, asymptote = 0, sse = 0;
+  Shape shape{0, 0};
+  bool ok = false;
+};
+
+GridStart grid_start(const std::vector<VolumeSample>& curve, const BreathGuess& g,
+                     const BreathGuess* prev, double dt, FlowProfile flow) {
+  std::vector<Shape> shapes;
+  switch (flow) {
+    case FlowProfile::Auto:
+      shapes = {Shape{0, 0}, Shape{3, 0}, Shape{0, 1}};
+      break;
+    case FlowProfile::Constant:
+      shapes = {Shape{0, 0}};
+      break;
+    case FlowProfile::Decelerating:
+      shapes = {Shape{0, 0}, Shape{3, 0}};
+      break;
+    case FlowProfile::Sinusoidal:
+      shapes = {Shape{0, 1}};
+      break;
+  }
+  const double period = g.t_end_s - g.t_start_s;
+  const double ta =
+      prev ? prev->t_peak_s + 0.1 * (prev->t_end_s - prev->t_peak_s) : g.t_start_s - 0.3 * period;
+  const double tb = g.t_end_s - 0.05 * period;
+  std::vector<double> t, y;
+  for (const VolumeSample& v : curve)
+    if (v.t_s >= ta && v.t_s <= tb) t.push_back(v.t_s), y.push_back(v.volume_ml);
+  const int n = static_cast<int>(t.size());
+  GridStart best;
+  if (n < 8) return best;
+  double ymean = 0;
+  for (double v : y) ymean += v / n;
+  double yy = 0;
+  for (double& v : y) v -= ymean, yy += v * v;
+  auto evaluate = [&](double t0, double tp, double tau, const Shape& shape) {
+    Eigen::Matrix4d M = Eigen::Matrix4d::Zero();
+    Eigen::Vector4d b = Eigen::Vector4d::Zero();
+    const double q = std::exp(-(t0 - ta) / tau), ti = tp - t0;
+    for (int i = 0; i < n; ++i) {
+      Eigen::Vector4d phi;
+      if (t[i] < t0) {
+        phi << 1, std::exp(-(t[i] - ta) / tau), 0, 0;
+      } else if (t[i] < tp) {
+        phi << 1, q, inspiratory_shape((t[i] - t0) / ti, shape.data()), 0;
+      } else {
+        const double r = std::exp(-(t[i] - tp) / tau);
+        phi << r, q * r, r, 1 - r;
+      }
+      M += phi * phi.transpose();
+      b += phi * y[i];
+    }
+    const Eigen::Vector4d c = M.ldlt().solve(b);
+    if (!c.allFinite()) return;
+    const double sse = yy - b.dot(c);
+    if (best.ok && !(sse < best.sse)) return;
+    best = {t0, ti, tau, c[0] + c[1] * q + ymean, c[2], c[3] + ymean, sse, shape, true};
+  };
+  auto search = [&](double t0_lo, double t0_hi, double tp_lo, double tp_hi, double step,
+                    const std::vector<double>& taus, const std::vector<Shape>& shapes) {
+    for (double t0 = t0_lo; t0 <= t0_hi; t0 += step)
+      for (double tp = std::max(tp_lo, t0 + 2 * dt); tp <= tp_hi; tp += step)
+        for (double tau : taus)
+          for (const Shape& shape : shapes) evaluate(t0, tp, tau, shape);
+  };
+  // Onset and peak within ±0.3 period of the guesses (which at SNR 5 are
+  // off by up to 0.25 period), in about 20 steps each.
+  const double reach = 0.3 * period;
+  const double coarse = std::max(dt, 2 * reach / 20);
+  search(
+      std::max(t[0] + 2 * dt, g.t_start_s - reach),
+      std::min(t[n - 1] - 6 * dt, g.t_start_s + reach), std::max(t[0] + 4 * dt, g.t_peak_s - reach),
+      std::min(t[n - 1] - 3 * dt, g.t_peak_s + reach), coarse, {0.1, 0.25, 0.5, 1.0, 2.0}, shapes);
+  if (!best.ok) return best;
+  const GridStart c = best;
+  search(c.t0 - coarse, c.t0 + coarse, c.t0 + c.ti - coarse, c.t0 + c.ti + coarse,
+         std::max(dt / 4, coarse / 6), {0.7 * c.tau, c.tau, 1.4 * c.tau},
+         c.shape[kMix] > 0 || flow == FlowProfile::Constant
+             ? std::vector<Shape>{c.shape}
+             : std::vector<Shape>{Shape{std::max(0.0, c.shape[kKappa] - 1.5), 0}, c.shape,
+                                  Shape{c.shape[kKappa] + 1.5, 0}});
+  return best;
+}
+
+// Solves one run; p and shape hold the start and the result. Samples in [ta, tb].
+bool solve(const std::vector<VolumeSample>& curve, double ta, double tb, double sigma, Params& p,
+           Shape& shape, const BreathFitOptions& o) {
+  const int m = static_cast<int>(p.size()) - 1;
+  ceres::Problem::Options po;
+  po.cost_function_ownership = ceres::TAKE_OWNERSHIP;
+  ceres::Problem problem(po);
+  for (int k = 0; k <= m; ++k) problem.AddParameterBlock(p[k].data(), kSlots);
+  problem.AddParameterBlock(shape.data(), kShapeSlots);
+  // Each sample starts in the segment its time falls in.
+  int k = 0;
+  for (const VolumeSample& s : curve) {
+    if (s.t_s < ta || s.t_s > tb) continue;
+    while (k < m && s.t_s >= p[k + 1][kT0]) ++k;
+    const SampleResidual r{k, m, s.t_s, s.volume_ml, sigma};
+    if (k == 0)
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<SampleFirst, 1, kSlots, kSlots, kShapeSlots>(
+              new SampleFirst{r}),
+          nullptr, p[0].data(), p[1].data(), shape.data());
+    else if (k == m)
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<SampleLast, 1, kSlots, kSlots, kShapeSlots>(
+              new SampleLast{r}),
+          nullptr, p[m - 1].data(), p[m].data(), shape.data());
+    else
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<SampleResidual, 1, kSlots, kSlots, kSlots, kShapeSlots>(
+              new SampleResidual{r}),
+          nullptr, p[k - 1].data(), p[k].data(), p[k + 1].data(), shape.data());
+  }
+  for (int j = 1; j <= m; ++j)
+    problem.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<Continuity, 1, kSlots, kSlots, kShapeSlots>(
+            new Continuity{1 / o.continuity_sigma}),
+        nullptr, p[j - 1].data(), p[j].data(), shape.data());
+  // Unused slots held.
+  for (int j = 1; j <= m; ++j) {
+    const std::vector<int> fixed =
+        j == m ? std::vector<int>{kLogTi, kRise, kAsymptote, kLogTau} : std::vector<int>{kSlope};
+    problem.SetManifold(p[j].data(), new ceres::SubsetManifold(kSlots, fixed));
+  }
+  // Bounds that keep the model meaningful: an inspiration within its breath,
+  // a shape within the family, κ where g stays well conditioned.
+  for (int j = 0; j < m; ++j) {
+    const double span = p[j + 1][kT0] - p[j][kT0];
+    problem.SetParameterLowerBound(p[j].data(), kLogTi, std::log(0.02 * span));
+    problem.SetParameterUpperBound(p[j].data(), kLogTi, std::log(2.0 * span));
+    problem.SetParameterLowerBound(p[j].data(), kLogTau, std::log(0.01));
+    problem.SetParameterUpperBound(p[j].data(), kLogTau, std::log(20 * span));
+  }
+  switch (o.flow) {
+    case FlowProfile::Auto:
+      problem.SetParameterLowerBound(shape.data(), kKappa, -4);
+      problem.SetParameterUpperBound(shape.data(), kKappa, 12);
+      problem.SetParameterLowerBound(shape.data(), kMix, 0);
+      problem.SetParameterUpperBound(shape.data(), kMix, 1);
+      break;
+    case FlowProfile::Decelerating:
+      problem.SetManifold(shape.data(), new ceres::SubsetManifold(kShapeSlots, {kMix}));
+      problem.SetParameterLowerBound(shape.data(), kKappa, 0);
+      problem.SetParameterUpperBound(shape.data(), kKappa, 12);
+      break;
+    case FlowProfile::Constant:
+    case FlowProfile::Sinusoidal:
+      problem.SetParameterBlockConstant(shape.data());
+      break;
+  }
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  if (!ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE) &&
+      !ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::EIGEN_SPARSE))
+    so.linear_solver_type = ceres::DENSE_QR;
+  so.max_num_iterations = o.max_iterations;
+  so.num_threads = 1;
+  so.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &problem, &summary);
+  return summary.IsSolutionUsable();
+}
+
+double median_interval(const std::vector<VolumeSample>& curve) {
+  std::vector<double> d;
+  for (size_t i = 1; i < curve.size(); ++i) d.push_back(curve[i].t_s - curve[i - 1].t_s);
+  std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
+  return d[d.size() / 2];
+}
+
+}  // namespace
+
+FlowProfile parse_flow_profile(const std::string& name) {
+  if (name == "auto") return FlowProfile::Auto;
+  if (name == "constant") return FlowProfile::Constant;
+  if (name == "decelerating") return FlowProfile::Decelerating;
+  if (name == "sinusoidal") return FlowProfile::Sinusoidal;
+  throw Error("inspiratory flow \"" + name +
+              "\": expected auto, constant, decelerating or sinusoidal");
+}
+
+std::vector<FittedBreath> fit_breaths(const std::vector<VolumeSample>& curve,
+                                      const std::vector<BreathGuess>& guesses, double noise_ml,
+                                      const BreathFitOptions& o) {
+  std::vector<FittedBreath> out(guesses.size());
+  if (!o.enabled || guesses.empty() || curve.size() < 8) return out;
+  const double sigma = std::max(noise_ml, 1e-9);
+  const double dt = median_interval(curve);
+  // Runs of adjacent breaths: one shares its end trough with the next's start.
+  struct Run {
+    size_t first = 0, count = 0;
+  };
+  std::vector<Run> runs;
+  for (size_t i = 0; i < guesses.size(); ++i) {
+    const bool adjacent = i > 0 && std::abs(guesses[i].t_start_s - guesses[i - 1].t_end_s) <
+                                       0.05 * (guesses[i].t_end_s - guesses[i].t_start_s);
+    if (adjacent)
+      ++runs.back().count;
+    else
+      runs.push_back({i, 1});
+  }
+  for (const Run& run : runs) {
+    const int m = static_cast<int>(run.count);
+    // Each breath's start searched on its own window; the run's shape starts
+    // as the most common of theirs.
+    Params p(m + 1);
+    std::vector<Shape> shapes;
+    for (int j = 0; j < m; ++j) {
+      const BreathGuess& g = guesses[run.first + j];
+      const GridStart gs =
+          grid_start(curve, g, j > 0 ? &guesses[run.first + j - 1] : nullptr, dt, o.flow);
+      auto& q = p[j];
+      q.fill(0);
+      if (gs.ok) {
+        q[kT0] = gs.t0;
+        q[kLogTi] = std::log(gs.ti);
+        q[kLevel] = gs.level;
+        q[kRise] = gs.rise;
+        q[kAsymptote] = gs.asymptote;
+        q[kLogTau] = std::log(gs.tau);
+        shapes.push_back(gs.shape);
+      } else {
+        q[kT0] = g.t_start_s;
+        q[kLogTi] = std::log(std::max(1e-3, g.t_peak_s - g.t_start_s));
+        q[kLevel] = g.v_start;
+        q[kRise] = g.v_peak - g.v_start;
+        q[kLogTau] = std::log(std::max(1e-3, g.t_end_s - g.t_peak_s) / 3);  // 95 % done
+        q[kAsymptote] = g.v_end - 0.05 * (g.v_peak - g.v_end);
+      }
+    }
+    Shape shape{0, o.flow == FlowProfile::Sinusoidal ? 1.0 : 0.0};
+    if (o.flow == FlowProfile::Auto || o.flow == FlowProfile::Decelerating) {
+      size_t votes = 0;
+      for (const Shape& a : shapes) {
+        const size_t c = std::count(shapes.begin(), shapes.end(), a);
+        if (c > votes) votes = c, shape = a;
+      }
+    }
+    const BreathGuess& first = guesses[run.first];
+    const BreathGuess& last = guesses[run.first + m - 1];
+    // The previous expiration's tail: towards just below the first onset's level.
+    p[0][kSlope] = p[0][kLevel] - 0.05 * std::abs(p[0][kRise]);
+    // The last trough: where the last breath's started expiration, then the
+    // next inspiration (as its own), fit the samples best, by a scan.
+    p[m].fill(0);
+    {
+      const auto& q = p[m - 1];
+      const double ti = std::exp(q[kLogTi]), tp = q[kT0] + ti;
+      const double lo = tp + 0.3 * (last.t_end_s - tp), hi = last.t_end_s + 0.25 * ti;
+      double best = std::numeric_limits<double>::infinity();
+      for (double t0 = lo; t0 <= hi; t0 += dt / 4) {
+        const double level = breath_value(q.data(), shape.data(), t0);
+        // The rise, by least squares on the samples after t0 (within the window).
+        double sgy = 0, sgg = 0, ss = 0;
+        for (const VolumeSample& v : curve) {
+          if (v.t_s < tp || v.t_s > hi) continue;
+          if (v.t_s < t0) {
+            const double d = breath_value(q.data(), shape.data(), v.t_s) - v.volume_ml;
+            ss += d * d;
+          } else {
+            const double g = inspiratory_shape(std::min((v.t_s - t0) / ti, 1.0), shape.data());
+            sgy += g * (v.volume_ml - level), sgg += g * g;
+          }
+        }
+        const double rise = sgg > 0 ? sgy / sgg : 0;
+        for (const VolumeSample& v : curve) {
+          if (v.t_s < std::max(t0, tp) || v.t_s > hi) continue;
+          const double g = inspiratory_shape(std::min((v.t_s - t0) / ti, 1.0), shape.data());
+          const double d = level + rise * g - v.volume_ml;
+          ss += d * d;
+        }
+        if (ss < best) best = ss, p[m][kT0] = t0, p[m][kLevel] = level, p[m][kSlope] = rise;
+      }
+      if (!std::isfinite(best)) {
+        p[m][kT0] = last.t_end_s;
+        p[m][kLevel] = last.v_end;
+        p[m][kSlope] = last.v_peak - last.v_end;
+      }
+    }
+    // The samples fitted: a quarter of an inspiration before the first onset
+    // and after the last trough (fixed, so that the objective compares).
+    const double ta = p[0][kT0] - 0.25 * std::exp(p[0][kLogTi]);
+    const double tb = last.t_end_s + 0.25 * std::exp(p[m - 1][kLogTi]);
+    if (!solve(curve, ta, tb, sigma, p, shape, o)) continue;
+    for (int j = 0; j < m; ++j) {
+      FittedBreath& f = out[run.first + j];
+      const auto& q = p[j];
+      f.t_start_s = q[kT0];
+      f.t_peak_s = q[kT0] + std::exp(q[kLogTi]);
+      f.t_end_s = p[j + 1][kT0];
+      f.insp_ml = q[kRise];
+      f.exp_ml = q[kLevel] + q[kRise] - breath_value(q.data(), shape.data(), f.t_end_s);
+      f.tau_s = std::exp(q[kLogTau]);
+      f.kappa = shape[kKappa];
+      f.sinusoidal_share = shape[kMix];
+      int n = 0;
+      const double ss = sum_squares_between(curve, p, shape, j, &n);
+      f.fit_rms_ml = n > 0 ? std::sqrt(ss / n) : 0;
+      f.ok = n >= 4 && f.t_start_s < f.t_peak_s && f.t_peak_s < f.t_end_s;
+    }
+  }
+  return out;
+}
+
+}  // namespace breathcam

@@ -1,0 +1,87 @@
+#pragma once
+/// Whole-breath least-squares fit (issue 12): every sample of a breath
+/// informs its tidal volume and its times. A run of adjacent breaths is fitted
+/// at once by a continuous piecewise model of respiratory mechanics:
+///
+///   inspiration, t0 ≤ t < t0 + ti:  V = L + A · g((t − t0) / ti)
+///   expiration,  t0 + ti ≤ t < t0′: V = E + (L + A − E) · e^(−(t − t0 − ti) / τ)
+///
+/// where t0′ is the next breath's onset and its level L′ continues this
+/// breath's expiration there. Expiration is passive in ventilated and quiet
+/// spontaneous breathing alike: the single-compartment lung empties
+/// exponentially with τ = R·C towards E (the next inspiration may cut it
+/// short). The inspiratory flow profile is one family, shared by the run's
+/// breaths (a ventilator's setting, a patient's pattern), its two parameters
+/// fitted with the rest:
+///   g(x) = (1 − w)·(1 − e^(−κx)) / (1 − e^(−κ)) + w·(1 − cos πx) / 2
+/// (g(0) = 0, g(1) = 1): w = 0, κ → 0 is constant flow (volume control),
+/// κ > 0 decelerating flow (pressure control), w = 1 sinusoidal flow
+/// (spontaneous breathing). A nested family needs no choice between models,
+/// which in noise would follow the noise and bias the corners.
+/// Before the run's first onset the curve is a line (the previous expiration's
+/// tail), after its last trough a line (the next inspiration's start). Each
+/// breath's least squares is started by a search (its onset and peak on a
+/// grid, the levels solved exactly), not at the guesses alone.
+#include <string>
+#include <vector>
+
+#include "io/types.h"
+
+namespace breathcam {
+
+/// The inspiratory flow profile, when it is known (a ventilator's mode is on
+/// its screen): Auto fits the family's w and κ; the others hold them.
+enum class FlowProfile {
+  Auto,          ///< fitted (w, κ free)
+  Constant,      ///< volume control: w = 0, κ = 0
+  Decelerating,  ///< pressure control: w = 0, κ ≥ 0 fitted
+  Sinusoidal,    ///< spontaneous breathing: w = 1
+};
+
+/// "auto", "constant", "decelerating", "sinusoidal"; throws Error otherwise.
+FlowProfile parse_flow_profile(const std::string& name);
+
+struct BreathFitOptions {
+  /// false: each breath's figures from the local extremum fits alone
+  /// (`--no-breath-fit`).
+  bool enabled = true;
+  /// How far (in noise σ) a breath's onset level may sit from where the
+  /// previous expiration's model arrives (a soft continuity constraint).
+  double continuity_sigma = 0.1;
+  /// Where the inspiratory shape is known, it is not fitted (`--inspiratory-flow`).
+  /// With few samples an inspiration and the same sampling phase in every
+  /// breath (7 fps at 20 /min: 21 samples a period, exactly), the shape and
+  /// the corners' places trade against each other, and Vt with them.
+  FlowProfile flow = FlowProfile::Auto;
+  int max_iterations = 50;  ///< of the least-squares solve of a run
+};
+
+/// A breath as the analysis first found it: trough, peak and end trough,
+/// times (s) and volumes (the curve's unit, mL).
+struct BreathGuess {
+  double t_start_s = 0, t_peak_s = 0, t_end_s = 0;
+  double v_start = 0, v_peak = 0, v_end = 0;
+};
+
+/// The fitted breath. t_start_s is the onset t0, t_peak_s = t0 + ti, t_end_s
+/// the next onset (or the run's last trough); insp_ml = A, exp_ml = L + A −
+/// the model's value at t_end_s.
+struct FittedBreath {
+  double t_start_s = 0, t_peak_s = 0, t_end_s = 0;
+  double insp_ml = 0, exp_ml = 0;
+  double tau_s = 0;             ///< the expiratory time constant
+  double kappa = 0;             ///< the run's flow decay κ over an inspiration
+  double sinusoidal_share = 0;  ///< the run's w: 0 exponential-family flow, 1 sinusoidal
+  double fit_rms_ml = 0;        ///< rms of the samples about the model over [t_start, t_end)
+  bool ok = false;              ///< false: the fit failed; keep the guess
+};
+
+/// curve: samples in time order; guesses: breaths in time order, adjacent
+/// ones sharing a trough (|t_end − next t_start| small) form one run;
+/// noise_ml: the per-sample σ (weights only). Returns one FittedBreath per
+/// guess, in order.
+std::vector<FittedBreath> fit_breaths(const std::vector<VolumeSample>& curve,
+                                      const std::vector<BreathGuess>& guesses, double noise_ml,
+                                      const BreathFitOptions& options = {});
+
+}  // namespace breathcam

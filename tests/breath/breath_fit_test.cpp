@@ -1,0 +1,106 @@
+#include "breath/breath_fit.h"
+
+#include <cmath>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "curves.h"
+#include "sim/breathing.h"
+
+namespace breathcam {
+namespace {
+
+using test::sample;
+
+// The simulator's breaths as first guesses, each time moved by up to ±2
+// samples and each level by up to ±5 % of Vt (seeded): what the local
+// extremum fits give on a clean curve, roughly.
+std::vector<BreathGuess> guesses(const sim::BreathingCurve& c, double a, double b, double fps,
+                                 unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> dt(-2 / fps, 2 / fps), dv(-0.05, 0.05);
+  std::vector<BreathGuess> g;
+  double shared_t = 0, shared_v = 0;  // adjacent breaths share their trough
+  for (const auto& br : c.breaths()) {
+    if (br.t_start_s < a || br.t_end_s() > b) continue;
+    BreathGuess x;
+    const bool adjacent = !g.empty() && std::abs(g.back().t_end_s - br.t_start_s) < 1e-9 + 2 / fps;
+    x.t_start_s = adjacent ? shared_t : br.t_start_s + dt(rng);
+    x.v_start = adjacent ? shared_v : 1000 + dv(rng) * br.vt_ml;
+    x.t_peak_s = br.t_peak_s() + dt(rng);
+    x.v_peak = 1000 + br.vt_ml * (1 + dv(rng));
+    x.t_end_s = br.t_end_s() + dt(rng);
+    x.v_end = 1000 + dv(rng) * br.vt_ml;
+    shared_t = x.t_end_s, shared_v = x.v_end;
+    g.push_back(x);
+  }
+  return g;
+}
+
+void expect_exact(const sim::BreathingCurve& c, double fps, bool sinusoidal, const char* what) {
+  const auto curve = sample(c, 30, fps, 0, 1);
+  const auto g = guesses(c, 1, 29, fps, 7);
+  ASSERT_GE(g.size(), 4u) << what;
+  const auto f = fit_breaths(curve, g, 0.01);
+  ASSERT_EQ(f.size(), g.size());
+  size_t k = 0;
+  for (const auto& br : c.breaths()) {
+    if (br.t_start_s < 1 || br.t_end_s() > 29) continue;
+    const FittedBreath& x = f[k++];
+    ASSERT_TRUE(x.ok) << what << " breath " << k;
+    EXPECT_NEAR(x.sinusoidal_share, sinusoidal ? 1 : 0, 1e-3) << what << " breath " << k;
+    EXPECT_NEAR(x.t_start_s, br.t_start_s, 1e-3) << what << " breath " << k;
+    EXPECT_NEAR(x.t_peak_s, br.t_peak_s(), 1e-3) << what << " breath " << k;
+    // The run's last trough is fitted against the start of a breath the run
+    // does not hold, modelled with the last breath's IT: exact for the
+    // ventilators, within 10 ms for spontaneous breaths (IT CV 8 %).
+    EXPECT_NEAR(x.t_end_s, br.t_end_s(), k == g.size() ? 0.01 : 1e-3) << what << " breath " << k;
+    EXPECT_NEAR(x.insp_ml, br.vt_ml, 1e-3 * br.vt_ml) << what << " breath " << k;
+    EXPECT_NEAR(x.exp_ml, br.vt_ml, 1e-3 * br.vt_ml) << what << " breath " << k;
+    EXPECT_NEAR(x.tau_s, br.tau_s, 0.02 * br.tau_s) << what << " breath " << k;
+    EXPECT_LT(x.fit_rms_ml, 1e-3 * br.vt_ml) << what << " breath " << k;
+  }
+}
+
+// On a noise-free curve the model family holds the truth: the fit finds it,
+// from guesses a few samples and percent off, at 30 and at 7 fps (corners
+// between samples).
+TEST(BreathFit, VolumeControlExact) {
+  sim::VentilatorSettings v;  // 500 mL, 20 /min, IT 0.9 s, τ 0.4 s
+  for (double fps : {30.0, 7.0})
+    expect_exact(sim::BreathingCurve::ventilator(v, 32, 0.37), fps, false, "volume control");
+}
+
+TEST(BreathFit, PressureControlExact) {
+  sim::VentilatorSettings v;
+  v.mode = sim::VentilationMode::PressureControl;
+  v.insp_tau_s = 0.25;
+  v.it_s = 1.0;
+  for (double fps : {30.0, 7.0})
+    expect_exact(sim::BreathingCurve::ventilator(v, 32, 0.37), fps, false, "pressure control");
+}
+
+TEST(BreathFit, SpontaneousExact) {
+  sim::SpontaneousSettings s;  // 40 /min, 30 mL, CV 10 %
+  s.rr_bpm = 15;
+  s.vt_ml = 400;
+  s.it_s = 1.4;
+  s.tau_s = 0.5;
+  for (double fps : {30.0, 7.0})
+    expect_exact(sim::BreathingCurve::spontaneous(s, 32, 3), fps, true, "spontaneous");
+}
+
+// Off, nothing is fitted.
+TEST(BreathFit, Off) {
+  sim::VentilatorSettings v;
+  const auto c = sim::BreathingCurve::ventilator(v, 32, 0.37);
+  BreathFitOptions o;
+  o.enabled = false;
+  const auto f = fit_breaths(sample(c, 30, 30, 0, 1), guesses(c, 1, 29, 30, 7), 0.01, o);
+  ASSERT_FALSE(f.empty());
+  for (const auto& x : f) EXPECT_FALSE(x.ok);
+}
+
+}  // namespace
+}  // namespace breathcam

@@ -1,9 +1,10 @@
 #include "breath/breath_fit.h"
 
+#include "breath/detail/breath_fit_start.h"
+#include "breath/detail/breath_model.h"
 #include "io/error.h"
 
 #include <ceres/ceres.h>
-#include <Eigen/Dense>
 
 #include <algorithm>
 #include <array>
@@ -15,60 +16,7 @@ namespace breathcam {
 
 namespace {
 
-// One segment's parameters. Breath segments use all but kSlope (except the
-// run's first, whose kSlope is the line before its onset); the run's closing
-// segment (after its last trough) uses kT0, kLevel and kSlope only.
-enum Slot { kT0, kLogTi, kLevel, kRise, kAsymptote, kLogTau, kSlope, kSlots };
-// The run's inspiratory flow profile: g = (1 − w)·decaying(κ) + w·sinusoidal.
-enum ShapeSlot { kKappa, kMix, kShapeSlots };
-
-// (1 − e^(−κx)) / (1 − e^(−κ)), with its κ → 0 limit x (series below 1e-4).
-template <typename T>
-T decaying(const T& x, const T& kappa) {
-  using std::abs;
-  using std::expm1;
-  if (abs(kappa) < T(1e-4)) return x + kappa * x * (T(1) - x) / T(2);
-  return expm1(-kappa * x) / expm1(-kappa);
-}
-
-template <typename T>
-T sinusoidal(const T& x) {
-  using std::cos;
-  return (T(1) - cos(T(M_PI) * x)) / T(2);
-}
-
-template <typename T>
-T inspiratory_shape(const T& x, const T* shape) {
-  return (T(1) - shape[kMix]) * decaying(x, shape[kKappa]) + shape[kMix] * sinusoidal(x);
-}
-
-// The value of breath segment p at time t (t ≥ its onset).
-template <typename T>
-T breath_value(const T* p, const T* shape, const T& t) {
-  using std::exp;
-  const T s = t - p[kT0], ti = exp(p[kLogTi]);
-  if (s < ti) return p[kLevel] + p[kRise] * inspiratory_shape(s / ti, shape);
-  return p[kAsymptote] + (p[kLevel] + p[kRise] - p[kAsymptote]) * exp(-(s - ti) / exp(p[kLogTau]));
-}
-
-// Before the run's first onset: the previous expiration's tail, with the
-// first breath's τ, towards the asymptote held in its kSlope slot.
-template <typename T>
-T before_run(const T* first, const T& t) {
-  using std::exp;
-  return first[kSlope] +
-         (first[kLevel] - first[kSlope]) * exp((first[kT0] - t) / exp(first[kLogTau]));
-}
-
-// After the run's last trough: the next inspiration, as long as the last
-// breath's, of the run's shape, its rise held in the closing segment's kSlope.
-template <typename T>
-T after_run(const T* last, const T* closing, const T* shape, const T& t) {
-  using std::exp;
-  using std::min;
-  const T x = min((t - closing[kT0]) / exp(last[kLogTi]), T(1));
-  return closing[kLevel] + closing[kSlope] * inspiratory_shape(x, shape);
-}
+using namespace detail;  // the model's slots and templates
 
 // A sample's residual. Its segment is whichever of (k−1, k, k+1) holds t
 // under the current onsets; k is where it started. Segments 0…m−1 are
@@ -122,9 +70,6 @@ struct Continuity {
   }
 };
 
-using Params = std::vector<std::array<double, kSlots>>;
-using Shape = std::array<double, kShapeSlots>;
-
 double sum_squares_between(const std::vector<VolumeSample>& curve, const Params& p,
                            const Shape& shape, int k, int* count) {
   double ss = 0;
@@ -137,99 +82,6 @@ double sum_squares_between(const std::vector<VolumeSample>& curve, const Params&
   }
   *count = n;
   return ss;
-}
-
-// A start for one breath, found by search rather than taken from the
-// guesses (which at low SNR sit in another basin of the least squares): over
-// a fixed window from just past the previous peak to just before the guessed
-// end, every onset t0 and peak t0 + ti on a grid, every τ of a geometric
-// ladder and each of four shapes, with the levels solved exactly (variable
-// projection): before t0 the previous expiration cE + ca·e^(−(t − ta)/τ), then
-// the model. A coarse pass, then a fine one around its best.
-struct GridStart {
-  double t0 = 0, ti = 0, tau = 0, level = 0, rise = 0, asymptote = 0, sse = 0;
-  Shape shape{0, 0};
-  bool ok = false;
-};
-
-GridStart grid_start(const std::vector<VolumeSample>& curve, const BreathGuess& g,
-                     const BreathGuess* prev, double dt, FlowProfile flow) {
-  std::vector<Shape> shapes;
-  switch (flow) {
-    case FlowProfile::Auto:
-      shapes = {Shape{0, 0}, Shape{3, 0}, Shape{0, 1}};
-      break;
-    case FlowProfile::Constant:
-      shapes = {Shape{0, 0}};
-      break;
-    case FlowProfile::Decelerating:
-      shapes = {Shape{0, 0}, Shape{3, 0}};
-      break;
-    case FlowProfile::Sinusoidal:
-      shapes = {Shape{0, 1}};
-      break;
-  }
-  const double period = g.t_end_s - g.t_start_s;
-  const double ta =
-      prev ? prev->t_peak_s + 0.1 * (prev->t_end_s - prev->t_peak_s) : g.t_start_s - 0.3 * period;
-  const double tb = g.t_end_s - 0.05 * period;
-  std::vector<double> t, y;
-  for (const VolumeSample& v : curve)
-    if (v.t_s >= ta && v.t_s <= tb) t.push_back(v.t_s), y.push_back(v.volume_ml);
-  const int n = static_cast<int>(t.size());
-  GridStart best;
-  if (n < 8) return best;
-  double ymean = 0;
-  for (double v : y) ymean += v / n;
-  double yy = 0;
-  for (double& v : y) v -= ymean, yy += v * v;
-  auto evaluate = [&](double t0, double tp, double tau, const Shape& shape) {
-    Eigen::Matrix4d M = Eigen::Matrix4d::Zero();
-    Eigen::Vector4d b = Eigen::Vector4d::Zero();
-    const double q = std::exp(-(t0 - ta) / tau), ti = tp - t0;
-    for (int i = 0; i < n; ++i) {
-      Eigen::Vector4d phi;
-      if (t[i] < t0) {
-        phi << 1, std::exp(-(t[i] - ta) / tau), 0, 0;
-      } else if (t[i] < tp) {
-        phi << 1, q, inspiratory_shape((t[i] - t0) / ti, shape.data()), 0;
-      } else {
-        const double r = std::exp(-(t[i] - tp) / tau);
-        phi << r, q * r, r, 1 - r;
-      }
-      M += phi * phi.transpose();
-      b += phi * y[i];
-    }
-    const Eigen::Vector4d c = M.ldlt().solve(b);
-    if (!c.allFinite()) return;
-    const double sse = yy - b.dot(c);
-    if (best.ok && !(sse < best.sse)) return;
-    best = {t0, ti, tau, c[0] + c[1] * q + ymean, c[2], c[3] + ymean, sse, shape, true};
-  };
-  auto search = [&](double t0_lo, double t0_hi, double tp_lo, double tp_hi, double step,
-                    const std::vector<double>& taus, const std::vector<Shape>& shapes) {
-    for (double t0 = t0_lo; t0 <= t0_hi; t0 += step)
-      for (double tp = std::max(tp_lo, t0 + 2 * dt); tp <= tp_hi; tp += step)
-        for (double tau : taus)
-          for (const Shape& shape : shapes) evaluate(t0, tp, tau, shape);
-  };
-  // Onset and peak within ±0.3 period of the guesses (which at SNR 5 are
-  // off by up to 0.25 period), in about 20 steps each.
-  const double reach = 0.3 * period;
-  const double coarse = std::max(dt, 2 * reach / 20);
-  search(
-      std::max(t[0] + 2 * dt, g.t_start_s - reach),
-      std::min(t[n - 1] - 6 * dt, g.t_start_s + reach), std::max(t[0] + 4 * dt, g.t_peak_s - reach),
-      std::min(t[n - 1] - 3 * dt, g.t_peak_s + reach), coarse, {0.1, 0.25, 0.5, 1.0, 2.0}, shapes);
-  if (!best.ok) return best;
-  const GridStart c = best;
-  search(c.t0 - coarse, c.t0 + coarse, c.t0 + c.ti - coarse, c.t0 + c.ti + coarse,
-         std::max(dt / 4, coarse / 6), {0.7 * c.tau, c.tau, 1.4 * c.tau},
-         c.shape[kMix] > 0 || flow == FlowProfile::Constant
-             ? std::vector<Shape>{c.shape}
-             : std::vector<Shape>{Shape{std::max(0.0, c.shape[kKappa] - 1.5), 0}, c.shape,
-                                  Shape{c.shape[kKappa] + 1.5, 0}});
-  return best;
 }
 
 // Solves one run; p and shape hold the start and the result. Samples in [ta, tb].

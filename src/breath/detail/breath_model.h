@@ -1,0 +1,68 @@
+#pragma once
+// The whole-breath model of breath_fit.h, as templates (Ceres evaluates them
+// on jets): parameter slots and the piecewise curve of a run of breaths.
+#include <array>
+#include <cmath>
+#include <vector>
+
+namespace breathcam::detail {
+
+// One segment's parameters. Breath segments use all but kSlope (except the
+// run's first, whose kSlope is the line before its onset); the run's closing
+// segment (after its last trough) uses kT0, kLevel and kSlope only.
+enum Slot { kT0, kLogTi, kLevel, kRise, kAsymptote, kLogTau, kSlope, kSlots };
+// The run's inspiratory flow profile: g = (1 − w)·decaying(κ) + w·sinusoidal.
+enum ShapeSlot { kKappa, kMix, kShapeSlots };
+
+// (1 − e^(−κx)) / (1 − e^(−κ)), with its κ → 0 limit x (series below 1e-4).
+template <typename T>
+T decaying(const T& x, const T& kappa) {
+  using std::abs;
+  using std::expm1;
+  if (abs(kappa) < T(1e-4)) return x + kappa * x * (T(1) - x) / T(2);
+  return expm1(-kappa * x) / expm1(-kappa);
+}
+
+template <typename T>
+T sinusoidal(const T& x) {
+  using std::cos;
+  return (T(1) - cos(T(M_PI) * x)) / T(2);
+}
+
+template <typename T>
+T inspiratory_shape(const T& x, const T* shape) {
+  return (T(1) - shape[kMix]) * decaying(x, shape[kKappa]) + shape[kMix] * sinusoidal(x);
+}
+
+// The value of breath segment p at time t (t ≥ its onset).
+template <typename T>
+T breath_value(const T* p, const T* shape, const T& t) {
+  using std::exp;
+  const T s = t - p[kT0], ti = exp(p[kLogTi]);
+  if (s < ti) return p[kLevel] + p[kRise] * inspiratory_shape(s / ti, shape);
+  return p[kAsymptote] + (p[kLevel] + p[kRise] - p[kAsymptote]) * exp(-(s - ti) / exp(p[kLogTau]));
+}
+
+// Before the run's first onset: the previous expiration's tail, with the
+// first breath's τ, towards the asymptote held in its kSlope slot.
+template <typename T>
+T before_run(const T* first, const T& t) {
+  using std::exp;
+  return first[kSlope] +
+         (first[kLevel] - first[kSlope]) * exp((first[kT0] - t) / exp(first[kLogTau]));
+}
+
+// After the run's last trough: the next inspiration, as long as the last
+// breath's, of the run's shape, its rise held in the closing segment's kSlope.
+template <typename T>
+T after_run(const T* last, const T* closing, const T* shape, const T& t) {
+  using std::exp;
+  using std::min;
+  const T x = min((t - closing[kT0]) / exp(last[kLogTi]), T(1));
+  return closing[kLevel] + closing[kSlope] * inspiratory_shape(x, shape);
+}
+
+using Params = std::vector<std::array<double, kSlots>>;
+using Shape = std::array<double, kShapeSlots>;
+
+}  // namespace breathcam::detail

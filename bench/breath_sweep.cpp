@@ -1,12 +1,13 @@
 // Breath detection under noise (issue 11): simulated volume curves, sampled
 // like a camera, with white noise, a slow drift and one movement, analysed by
-// analyse_breaths() with default options and scored against the simulator's
+// analyse_breaths() with default options (or without the whole-breath fit,
+// --no-breath-fit) and scored against the simulator's
 // true breaths. One row per cell (pattern × fps × SNR), summed over seeds.
 // A measurement, not a test: the exit code is 0 unless --check is given.
 //
 //   ./build/bench/breath_sweep [--seeds N] [--duration S] [--no-drift] [--no-motion]
-//       [--timestamp-jitter-ms J] [--threads N] [--markdown] [--csv FILE] [--check]
-//       [--verbose]
+//       [--no-breath-fit] [--timestamp-jitter-ms J] [--threads N] [--markdown]
+//       [--csv FILE] [--check] [--verbose] [--dump DIR]
 //
 // SNR is per sample: the mean true Vt over the run's complete breaths ÷ the
 // noise σ. See print_definitions() for exactly what is counted.
@@ -59,13 +60,14 @@ struct Options {
   bool check = false;
   bool verbose = false;  // list every run's missed and false breaths
   std::string dump;      // write every run's curve here (volume.csv form), for `breathcam analyse`
+  bool breath_fit = true;  // --no-breath-fit: the local extremum fits only
 };
 
 void usage() {
   std::fprintf(stderr,
                "usage: breath_sweep [--seeds N] [--duration S] [--no-drift] [--no-motion]\n"
-               "                    [--timestamp-jitter-ms J] [--threads N] [--markdown]\n"
-               "                    [--csv FILE] [--check] [--verbose] [--dump DIR]\n"
+               "                    [--no-breath-fit] [--timestamp-jitter-ms J] [--threads N]\n"
+               "                    [--markdown] [--csv FILE] [--check] [--verbose] [--dump DIR]\n"
                "The markdown table goes to stdout with --markdown, or when no --csv is given.\n");
 }
 
@@ -78,6 +80,8 @@ bool parse_args(int argc, char** argv, Options& o) {
       o.drift = false;
     } else if (a == "--no-motion") {
       o.motion = false;
+    } else if (a == "--no-breath-fit") {
+      o.breath_fit = false;
     } else if (a == "--markdown") {
       o.markdown = true;
     } else if (a == "--check") {
@@ -368,7 +372,9 @@ RunResult run_one(const Options& o, const Pattern& p, size_t pattern_index, cons
   RunResult r;
   r.true_rr = truth.rr_bpm, r.true_vt = truth.vt_ml, r.true_it = truth.it_s;
   try {
-    r.summary = analyse_breaths(samples);
+    BreathOptions bo;
+    bo.fit.enabled = o.breath_fit;
+    r.summary = analyse_breaths(samples, bo);
   } catch (const std::exception& e) {
     r.exception = true;
     r.what = e.what();
@@ -471,10 +477,11 @@ const char* goal_text(Goal g) {
 
 void print_definitions(const Options& o) {
   std::printf(
-      "Breath detection under noise: analyse_breaths() with default options on "
+      "Breath detection under noise: analyse_breaths() with default options%s on "
       "sim::BreathingCurve curves, %g s per run, %d seeds per cell, drift %s, movement %s, "
       "timestamp jitter ±%g ms.\n\n",
-      o.duration_s, o.seeds, o.drift ? "on (sine, 20–40 s, ±0.5 Vt)" : "off",
+      o.breath_fit ? "" : " but the whole-breath fit", o.duration_s, o.seeds,
+      o.drift ? "on (sine, 20–40 s, ±0.5 Vt)" : "off",
       o.motion ? "on (raised cosine, 1.5 s, 4 Vt, in the middle half)" : "off", o.jitter_ms);
   std::printf(
       "- SNR = mean true Vt ÷ per-sample noise σ (white Gaussian).\n"

@@ -63,7 +63,7 @@ struct BreathOptions {
   double max_period_cv = 0.6;
   /// Vt and the times are not reported when the mean breath is below this
   /// many σ of the per-sample noise: noise that size biases them, the local
-  /// fits by +20…+60 %, the whole-breath fit by up to +13 % (the rate stays,
+  /// fits by +20…+60 %, the whole-breath fit by 9–13 % at 3 σ (the rate stays,
   /// from the breaths' timing).
   double min_snr = 3.0;
   /// A "breath" over this × the median breath's Vt is a motion artefact (the

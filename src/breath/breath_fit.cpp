@@ -5,6 +5,7 @@
 #include "io/error.h"
 
 #include <ceres/ceres.h>
+#include <glog/logging.h>
 
 #include <algorithm>
 #include <array>
@@ -128,6 +129,14 @@ bool solve(const std::vector<VolumeSample>& curve, double ta, double tb, double 
   }
   // Bounds that keep the model meaningful: an inspiration within its breath,
   // a shape within the family, κ where g stays well conditioned.
+  // Each onset (and the closing trough) stays within 0.3 of its breath's
+  // period of its start: the search placed it, the solve refines it, and
+  // onsets that crossed would turn the segments inside out.
+  for (int j = 0; j <= m; ++j) {
+    const double span = j < m ? p[j + 1][kT0] - p[j][kT0] : p[m][kT0] - p[m - 1][kT0];
+    problem.SetParameterLowerBound(p[j].data(), kT0, p[j][kT0] - 0.3 * span);
+    problem.SetParameterUpperBound(p[j].data(), kT0, p[j][kT0] + 0.3 * span);
+  }
   for (int j = 0; j < m; ++j) {
     const double span = p[j + 1][kT0] - p[j][kT0];
     problem.SetParameterLowerBound(p[j].data(), kLogTi, std::log(0.02 * span));
@@ -137,7 +146,7 @@ bool solve(const std::vector<VolumeSample>& curve, double ta, double tb, double 
   }
   switch (o.flow) {
     case FlowProfile::Auto:
-      problem.SetParameterLowerBound(shape.data(), kKappa, -4);
+      problem.SetParameterLowerBound(shape.data(), kKappa, 0);
       problem.SetParameterUpperBound(shape.data(), kKappa, 12);
       problem.SetParameterLowerBound(shape.data(), kMix, 0);
       problem.SetParameterUpperBound(shape.data(), kMix, 1);
@@ -152,6 +161,12 @@ bool solve(const std::vector<VolumeSample>& curve, double ta, double tb, double 
       problem.SetParameterBlockConstant(shape.data());
       break;
   }
+  // Ceres logs through glog; a solve's own trouble is reported by its result.
+  static const bool quiet = [] {
+    FLAGS_minloglevel = google::GLOG_ERROR;
+    return true;
+  }();
+  (void)quiet;
   ceres::Solver::Options so;
   so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
   if (!ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE) &&
@@ -239,6 +254,8 @@ std::vector<FittedBreath> fit_breaths(const std::vector<VolumeSample>& curve,
         const size_t c = std::count(shapes.begin(), shapes.end(), a);
         if (c > votes) votes = c, shape = a;
       }
+      // Off the bound κ ≥ 0, where a projected first step can leave the basin.
+      shape[kKappa] = std::max(shape[kKappa], 0.05);
     }
     const BreathGuess& first = guesses[run.first];
     const BreathGuess& last = guesses[run.first + m - 1];
@@ -300,7 +317,15 @@ std::vector<FittedBreath> fit_breaths(const std::vector<VolumeSample>& curve,
       int n = 0;
       const double ss = sum_squares_between(curve, p, shape, j, &n);
       f.fit_rms_ml = n > 0 ? std::sqrt(ss / n) : 0;
-      f.ok = n >= 4 && f.t_start_s < f.t_peak_s && f.t_peak_s < f.t_end_s;
+      // The fit refines the breath the detection found; it does not find
+      // another. A peak moved by more than max_peak_shift of the breath's
+      // period, or a breath the model leaves max_rms_sigma × the noise
+      // unexplained (a movement's edge, a cough), keeps its local fits.
+      const BreathGuess& g = guesses[run.first + j];
+      const double period = g.t_end_s - g.t_start_s;
+      f.ok = n >= 4 && f.t_start_s < f.t_peak_s && f.t_peak_s < f.t_end_s &&
+             std::abs(f.t_peak_s - g.t_peak_s) <= o.max_peak_shift * period &&
+             f.fit_rms_ml <= o.max_rms_sigma * sigma;
     }
   }
   return out;

@@ -53,6 +53,11 @@ struct BreathFitOptions {
   /// breath (7 fps at 20 /min: 21 samples a period, exactly), the shape and
   /// the corners' places trade against each other, and Vt with them.
   FlowProfile flow = FlowProfile::Auto;
+  /// A fitted breath whose peak moved by more than this share of its period
+  /// from the detection's, or whose samples lie more than max_rms_sigma ×
+  /// the per-sample noise from the model (rms), keeps its local fits.
+  double max_peak_shift = 0.2;
+  double max_rms_sigma = 2;
   int max_iterations = 50;  ///< of the least-squares solve of a run
 };
 

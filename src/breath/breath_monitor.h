@@ -28,9 +28,9 @@ struct BreathMonitorOptions {
   double motion_window_s = 0.5;
   double motion_hold_s = 5;  ///< the motion alarm clears after this long without motion
   /// The analysis: of the whole recording for summary(), as `process` makes
-  /// it; of each window without its whole-breath fit (a run's least squares
-  /// takes 50–200 ms, and a window is analysed every analysis_every_s), so
-  /// live breaths come from the local extremum fits.
+  /// it; of each window without its whole-breath fit (a minute at 30 fps
+  /// takes most of a second to fit, and a window is analysed every
+  /// analysis_every_s), so live breaths come from the local extremum fits.
   BreathOptions breath;
 };
 

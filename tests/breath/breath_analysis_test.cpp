@@ -67,19 +67,18 @@ TEST(BreathAnalysis, VentilatorCurvesNoiseFree) {
 // Noise of the volume pipeline (about 2.2 mL rms a sample): every breath is
 // found, the rate is right, and the fits' noise bias stays small. Picking the
 // most extreme noisy sample (the estimator before the fixed windows) gave
-// +3.8 mL on 10 mL breaths and IT 0.07–0.24 s long.
+// +3.8 mL on 10 mL breaths and IT 0.07–0.24 s long. On the 10 mL breath
+// (4.5 σ) the local fits gave Vt +0.32…+0.71 mL, IT −0.016…+0.004 s; the
+// whole-breath fit gives Vt +0.07…+0.75 mL, IT −0.036…−0.006 s.
 TEST(BreathAnalysis, VentilatorCurvesWithNoiseFindEveryBreath) {
   struct Bound {
     Case k;
-    double vt_tol, it_tol;
+    double vt_tol;
   };
-  // The 10 mL breath at 4.5 σ: the whole-breath fit's IT errors are −0.042,
-  // +0.002, +0.001 s over the seeds (the local fits': −0.016…+0.004 s, with
-  // Vt +0.32…+0.71 mL where the fit gives +0.18…+0.63).
   for (unsigned seed : {1u, 2u, 3u})
-    for (const Bound& b : {Bound{{500, 20, 0.9, 0.4, 30, 2.2}, 1.5, 0.04},
-                           Bound{{50, 40, 0.5, 0.15, 30, 2.2}, 2.5, 0.04},
-                           Bound{{10, 50, 0.5, 0.15, 30, 2.2}, 1.5, 0.05}}) {
+    for (const Bound& b :
+         {Bound{{500, 20, 0.9, 0.4, 30, 2.2}, 1.5}, Bound{{50, 40, 0.5, 0.15, 30, 2.2}, 2.5},
+          Bound{{10, 50, 0.5, 0.15, 30, 2.2}, 1.5}}) {
       const Case& k = b.k;
       const auto c = ventilator(k.vt, k.rr, k.it, k.tau, 0.1 * seed);
       const BreathSummary s = analyse_breaths(sample(c, 60, k.fps, k.noise, seed));
@@ -89,7 +88,7 @@ TEST(BreathAnalysis, VentilatorCurvesWithNoiseFindEveryBreath) {
       EXPECT_NEAR(static_cast<double>(s.breaths.size()), static_cast<double>(t.n), 1.0);
       EXPECT_NEAR(*s.rr_bpm, t.rr, 0.2);
       EXPECT_NEAR(*s.vt_ml, t.vt, b.vt_tol);
-      EXPECT_NEAR(*s.it_s, t.it, b.it_tol);
+      EXPECT_NEAR(*s.it_s, t.it, 0.04);
       EXPECT_NEAR(s.noise_ml, 2.2, 0.4);  // the noise estimate itself
     }
 }

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <random>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -38,11 +39,14 @@ std::vector<BreathGuess> guesses(const sim::BreathingCurve& c, double a, double 
   return g;
 }
 
-void expect_exact(const sim::BreathingCurve& c, double fps, bool sinusoidal, const char* what) {
+void expect_exact(const sim::BreathingCurve& c, double fps, bool sinusoidal,
+                  const std::string& what, FlowProfile flow = FlowProfile::Auto) {
   const auto curve = sample(c, 30, fps, 0, 1);
   const auto g = guesses(c, 1, 29, fps, 7);
   ASSERT_GE(g.size(), 4u) << what;
-  const auto f = fit_breaths(curve, g, 0.01);
+  BreathFitOptions o;
+  o.flow = flow;
+  const auto f = fit_breaths(curve, g, 0.01, o);
   ASSERT_EQ(f.size(), g.size());
   size_t k = 0;
   for (const auto& br : c.breaths()) {
@@ -65,11 +69,16 @@ void expect_exact(const sim::BreathingCurve& c, double fps, bool sinusoidal, con
 
 // On a noise-free curve the model family holds the truth: the fit finds it,
 // from guesses a few samples and percent off, at 30 and at 7 fps (corners
-// between samples).
+// between samples). At 7 fps and 20 /min every breath is sampled at the same
+// phase (21 samples a period): the flow profile and the corners' places then
+// trade against each other (a fitted profile came out 79 % sinusoidal for
+// constant flow), so there the profile is given, as a user who knows the
+// ventilator's mode gives it.
 TEST(BreathFit, VolumeControlExact) {
   sim::VentilatorSettings v;  // 500 mL, 20 /min, IT 0.9 s, τ 0.4 s
-  for (double fps : {30.0, 7.0})
-    expect_exact(sim::BreathingCurve::ventilator(v, 32, 0.37), fps, false, "volume control");
+  const auto c = sim::BreathingCurve::ventilator(v, 32, 0.37);
+  expect_exact(c, 30, false, "volume control 30 fps");
+  expect_exact(c, 7, false, "volume control 7 fps", FlowProfile::Constant);
 }
 
 TEST(BreathFit, PressureControlExact) {
@@ -77,8 +86,9 @@ TEST(BreathFit, PressureControlExact) {
   v.mode = sim::VentilationMode::PressureControl;
   v.insp_tau_s = 0.25;
   v.it_s = 1.0;
-  for (double fps : {30.0, 7.0})
-    expect_exact(sim::BreathingCurve::ventilator(v, 32, 0.37), fps, false, "pressure control");
+  const auto c = sim::BreathingCurve::ventilator(v, 32, 0.37);
+  expect_exact(c, 30, false, "pressure control 30 fps");
+  expect_exact(c, 7, false, "pressure control 7 fps", FlowProfile::Decelerating);
 }
 
 TEST(BreathFit, SpontaneousExact) {
@@ -87,8 +97,10 @@ TEST(BreathFit, SpontaneousExact) {
   s.vt_ml = 400;
   s.it_s = 1.4;
   s.tau_s = 0.5;
+  // Periods vary, so the sampling phase does: the profile is fitted at 7 fps too.
   for (double fps : {30.0, 7.0})
-    expect_exact(sim::BreathingCurve::spontaneous(s, 32, 3), fps, true, "spontaneous");
+    expect_exact(sim::BreathingCurve::spontaneous(s, 32, 3), fps, true,
+                 "spontaneous " + std::to_string(fps) + " fps");
 }
 
 // Off, nothing is fitted.

@@ -39,7 +39,9 @@ template <typename T>
 T breath_value(const T* p, const T* shape, const T& t) {
   using std::exp;
   const T s = t - p[kT0], ti = exp(p[kLogTi]);
-  if (s < ti) return p[kLevel] + p[kRise] * inspiratory_shape(s / ti, shape);
+  using std::max;
+  // x ≥ 0: a time before the onset (the solver trying onsets) is the onset's level.
+  if (s < ti) return p[kLevel] + p[kRise] * inspiratory_shape(max(s / ti, T(0)), shape);
   return p[kAsymptote] + (p[kLevel] + p[kRise] - p[kAsymptote]) * exp(-(s - ti) / exp(p[kLogTau]));
 }
 

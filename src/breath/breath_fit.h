@@ -14,14 +14,15 @@
 /// breaths (a ventilator's setting, a patient's pattern), its two parameters
 /// fitted with the rest:
 ///   g(x) = (1 − w)·(1 − e^(−κx)) / (1 − e^(−κ)) + w·(1 − cos πx) / 2
-/// (g(0) = 0, g(1) = 1): w = 0, κ → 0 is constant flow (volume control),
-/// κ > 0 decelerating flow (pressure control), w = 1 sinusoidal flow
-/// (spontaneous breathing). A nested family needs no choice between models,
-/// which in noise would follow the noise and bias the corners.
-/// Before the run's first onset the curve is a line (the previous expiration's
-/// tail), after its last trough a line (the next inspiration's start). Each
-/// breath's least squares is started by a search (its onset and peak on a
-/// grid, the levels solved exactly), not at the guesses alone.
+/// (g(0) = 0, g(1) = 1; κ ≥ 0, 0 ≤ w ≤ 1): w = 0, κ = 0 is constant flow
+/// (volume control), κ > 0 decelerating flow (pressure control), w = 1
+/// sinusoidal flow (spontaneous breathing). A nested family needs no choice
+/// between models, which in noise would follow the noise and bias the corners.
+/// Before the run's first onset the curve is the previous expiration's tail
+/// (the first breath's τ); after its last trough, the next inspiration's start
+/// (the last breath's ti, the run's shape). Each breath's least squares is
+/// started by a search (its onset and peak on a grid, the levels solved
+/// exactly), not at the guesses alone. docs/breath.md has the measurements.
 #include <string>
 #include <vector>
 
@@ -78,13 +79,14 @@ struct FittedBreath {
   double kappa = 0;             ///< the run's flow decay κ over an inspiration
   double sinusoidal_share = 0;  ///< the run's w: 0 exponential-family flow, 1 sinusoidal
   double fit_rms_ml = 0;        ///< rms of the samples about the model over [t_start, t_end)
-  bool ok = false;              ///< false: the fit failed; keep the guess
+  bool ok = false;              ///< false: failed or not trusted; keep the local fits
 };
 
 /// curve: samples in time order; guesses: breaths in time order, adjacent
 /// ones sharing a trough (|t_end − next t_start| small) form one run;
-/// noise_ml: the per-sample σ (weights only). Returns one FittedBreath per
-/// guess, in order.
+/// noise_ml: the per-sample σ (the residuals' scale, and max_rms_sigma's).
+/// Returns one FittedBreath per guess, in order; ok is false where the fit
+/// failed or was not trusted.
 std::vector<FittedBreath> fit_breaths(const std::vector<VolumeSample>& curve,
                                       const std::vector<BreathGuess>& guesses, double noise_ml,
                                       const BreathFitOptions& options = {});

@@ -144,6 +144,21 @@ Refined refine_window(const std::vector<VolumeSample>& curve, double ta, double 
   return {ta + x * dt, v, true};
 }
 
+// A breath from its three times and two volumes; the rest follows (paper's Vt:
+// the mean of inspired and expired volume).
+BreathEvent breath_event(double t_start, double t_peak, double t_end, double insp, double exp) {
+  BreathEvent b;
+  b.t_start_s = t_start;
+  b.t_peak_s = t_peak;
+  b.t_end_s = t_end;
+  b.insp_ml = insp;
+  b.exp_ml = exp;
+  b.vt_ml = 0.5 * (insp + exp);
+  b.it_s = t_peak - t_start;
+  b.te_s = t_end - t_peak;
+  return b;
+}
+
 }  // namespace
 
 double typical_breath_period(std::vector<double> periods) {
@@ -293,15 +308,8 @@ BreathSummary analyse_breaths(const std::vector<VolumeSample>& curve, const Brea
     if (at[k - 1].t < t_first || at[k + 1].t > t_last) continue;
     if (u.t(ext[k - 1].i) < t_first || u.t(ext[k + 1].i) > t_last) continue;
     if (!(at[k - 1].t < at[k].t && at[k].t < at[k + 1].t)) continue;  // a failed refinement
-    BreathEvent b;
-    b.t_start_s = at[k - 1].t;
-    b.t_peak_s = at[k].t;
-    b.t_end_s = at[k + 1].t;
-    b.insp_ml = at[k].v - at[k - 1].v;
-    b.exp_ml = at[k].v - at[k + 1].v;
-    b.vt_ml = 0.5 * (b.insp_ml + b.exp_ml);
-    b.it_s = b.t_peak_s - b.t_start_s;
-    b.te_s = b.t_end_s - b.t_peak_s;
+    const BreathEvent b = breath_event(at[k - 1].t, at[k].t, at[k + 1].t, at[k].v - at[k - 1].v,
+                                       at[k].v - at[k + 1].v);
     r.breaths.push_back(b);
     guesses.push_back({b.t_start_s, b.t_peak_s, b.t_end_s, at[k - 1].v, at[k].v, at[k + 1].v});
     const std::vector<double>& sd = det.s;  // how clearly the detection saw it
@@ -339,16 +347,8 @@ BreathSummary analyse_breaths(const std::vector<VolumeSample>& curve, const Brea
   for (size_t k = 0; k < r.breaths.size(); ++k) {
     const FittedBreath& f = fits[k];
     if (!f.ok) continue;
-    BreathEvent& b = r.breaths[k];
-    b.t_start_s = f.t_start_s;
-    b.t_peak_s = f.t_peak_s;
-    b.t_end_s = f.t_end_s;
-    b.insp_ml = f.insp_ml;
-    b.exp_ml = f.exp_ml;
-    b.vt_ml = 0.5 * (b.insp_ml + b.exp_ml);
-    b.it_s = b.t_peak_s - b.t_start_s;
-    b.te_s = b.t_end_s - b.t_peak_s;
-    b.fit_rms_ml = f.fit_rms_ml;
+    r.breaths[k] = breath_event(f.t_start_s, f.t_peak_s, f.t_end_s, f.insp_ml, f.exp_ml);
+    r.breaths[k].fit_rms_ml = f.fit_rms_ml;
   }
   detail::summarise(r, swing, det.sigma, curve.front().t_s, curve.back().t_s, o);
   return r;

@@ -2,6 +2,7 @@
 
 #include "breath/detail/breath_fit_start.h"
 #include "breath/detail/breath_model.h"
+#include "breath/detail/median.h"
 #include "io/error.h"
 
 #include <ceres/ceres.h>
@@ -21,7 +22,7 @@ using namespace detail;  // the model's slots and templates
 
 // A sample's residual. Its segment is whichever of (k−1, k, k+1) holds t
 // under the current onsets; k is where it started. Segments 0…m−1 are
-// breaths, m the closing line.
+// breaths, m the run's closing segment (the next inspiration's start).
 struct SampleResidual {
   int k, m;
   double t, v, sigma;
@@ -71,12 +72,24 @@ struct Continuity {
   }
 };
 
+// The samples with ta ≤ t ≤ tb (curve in time order).
+std::pair<std::vector<VolumeSample>::const_iterator, std::vector<VolumeSample>::const_iterator>
+samples_within(const std::vector<VolumeSample>& curve, double ta, double tb) {
+  const auto by_time = [](const VolumeSample& a, double t) { return a.t_s < t; };
+  const auto a = std::lower_bound(curve.begin(), curve.end(), ta, by_time);
+  const auto b = std::upper_bound(a, curve.end(), tb,
+                                  [](double t, const VolumeSample& s) { return t < s.t_s; });
+  return {a, b};
+}
+
 double sum_squares_between(const std::vector<VolumeSample>& curve, const Params& p,
                            const Shape& shape, int k, int* count) {
   double ss = 0;
   int n = 0;
-  for (const VolumeSample& s : curve) {
-    if (s.t_s < p[k][kT0] || s.t_s >= p[k + 1][kT0]) continue;
+  const auto [first, end] = samples_within(curve, p[k][kT0], p[k + 1][kT0]);
+  for (auto it = first; it != end; ++it) {
+    const VolumeSample& s = *it;
+    if (s.t_s >= p[k + 1][kT0]) continue;
     const double d = breath_value(p[k].data(), shape.data(), s.t_s) - s.volume_ml;
     ss += d * d;
     ++n;
@@ -127,8 +140,6 @@ bool solve(const std::vector<VolumeSample>& curve, double ta, double tb, double 
         j == m ? std::vector<int>{kLogTi, kRise, kAsymptote, kLogTau} : std::vector<int>{kSlope};
     problem.SetManifold(p[j].data(), new ceres::SubsetManifold(kSlots, fixed));
   }
-  // Bounds that keep the model meaningful: an inspiration within its breath,
-  // a shape within the family, κ where g stays well conditioned.
   // Each onset (and the closing trough) stays within 0.3 of its breath's
   // period of its start: the search placed it, the solve refines it, and
   // onsets that crossed would turn the segments inside out.
@@ -137,6 +148,8 @@ bool solve(const std::vector<VolumeSample>& curve, double ta, double tb, double 
     problem.SetParameterLowerBound(p[j].data(), kT0, p[j][kT0] - 0.3 * span);
     problem.SetParameterUpperBound(p[j].data(), kT0, p[j][kT0] + 0.3 * span);
   }
+  // Bounds that keep the model meaningful: an inspiration within its breath,
+  // a shape within the family, κ where g stays well conditioned.
   for (int j = 0; j < m; ++j) {
     const double span = p[j + 1][kT0] - p[j][kT0];
     problem.SetParameterLowerBound(p[j].data(), kLogTi, std::log(0.02 * span));
@@ -183,8 +196,7 @@ bool solve(const std::vector<VolumeSample>& curve, double ta, double tb, double 
 double median_interval(const std::vector<VolumeSample>& curve) {
   std::vector<double> d;
   for (size_t i = 1; i < curve.size(); ++i) d.push_back(curve[i].t_s - curve[i - 1].t_s);
-  std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
-  return d[d.size() / 2];
+  return median(d);
 }
 
 }  // namespace
@@ -257,7 +269,6 @@ std::vector<FittedBreath> fit_breaths(const std::vector<VolumeSample>& curve,
       // Off the bound κ ≥ 0, where a projected first step can leave the basin.
       shape[kKappa] = std::max(shape[kKappa], 0.05);
     }
-    const BreathGuess& first = guesses[run.first];
     const BreathGuess& last = guesses[run.first + m - 1];
     // The previous expiration's tail: towards just below the first onset's level.
     p[0][kSlope] = p[0][kLevel] - 0.05 * std::abs(p[0][kRise]);
@@ -268,13 +279,14 @@ std::vector<FittedBreath> fit_breaths(const std::vector<VolumeSample>& curve,
       const auto& q = p[m - 1];
       const double ti = std::exp(q[kLogTi]), tp = q[kT0] + ti;
       const double lo = tp + 0.3 * (last.t_end_s - tp), hi = last.t_end_s + 0.25 * ti;
+      const auto [first, end] = samples_within(curve, tp, hi);
       double best = std::numeric_limits<double>::infinity();
       for (double t0 = lo; t0 <= hi; t0 += dt / 4) {
         const double level = breath_value(q.data(), shape.data(), t0);
         // The rise, by least squares on the samples after t0 (within the window).
         double sgy = 0, sgg = 0, ss = 0;
-        for (const VolumeSample& v : curve) {
-          if (v.t_s < tp || v.t_s > hi) continue;
+        for (auto it = first; it != end; ++it) {
+          const VolumeSample& v = *it;
           if (v.t_s < t0) {
             const double d = breath_value(q.data(), shape.data(), v.t_s) - v.volume_ml;
             ss += d * d;
@@ -284,8 +296,9 @@ std::vector<FittedBreath> fit_breaths(const std::vector<VolumeSample>& curve,
           }
         }
         const double rise = sgg > 0 ? sgy / sgg : 0;
-        for (const VolumeSample& v : curve) {
-          if (v.t_s < std::max(t0, tp) || v.t_s > hi) continue;
+        for (auto it = first; it != end; ++it) {
+          const VolumeSample& v = *it;
+          if (v.t_s < t0) continue;
           const double g = inspiratory_shape(std::min((v.t_s - t0) / ti, 1.0), shape.data());
           const double d = level + rise * g - v.volume_ml;
           ss += d * d;

@@ -12,7 +12,8 @@ namespace {
 
 BreathSummary two_breaths() {
   BreathSummary b;
-  b.breaths = {{0.5, 1.4, 3.5, 500, 498, 499, 0.9, 2.1}, {3.5, 4.4, 6.5, 502, 500, 501, 0.9, 2.1}};
+  b.breaths = {{0.5, 1.4, 3.5, 500, 498, 499, 0.9, 2.1, std::nullopt},
+               {3.5, 4.4, 6.5, 502, 500, 501, 0.9, 2.1, std::nullopt}};
   b.rr_bpm = 20;
   b.rr_sd_bpm = 0;
   b.vt_ml = 500;

@@ -7,9 +7,10 @@
 
 namespace breathcam::detail {
 
-// One segment's parameters. Breath segments use all but kSlope (except the
-// run's first, whose kSlope is the line before its onset); the run's closing
-// segment (after its last trough) uses kT0, kLevel and kSlope only.
+// One segment's parameters. Breath segments use all but kSlope, except the
+// run's first, whose kSlope is the asymptote of the previous expiration's
+// tail before its onset; the run's closing segment (after its last trough)
+// uses kT0, kLevel and kSlope, the next inspiration's rise.
 enum Slot { kT0, kLogTi, kLevel, kRise, kAsymptote, kLogTau, kSlope, kSlots };
 // The run's inspiratory flow profile: g = (1 − w)·decaying(κ) + w·sinusoidal.
 enum ShapeSlot { kKappa, kMix, kShapeSlots };

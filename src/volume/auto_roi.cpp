@@ -107,7 +107,7 @@ AutoRoi find_breathing_roi(FrameSource& source, const Rig& rig, const AutoRoiOpt
   if (!(gg > 0)) throw Error("automatic ROI: nothing above the mattress in view; pass --roi");
 
   // Regression of each cell on the overall signal: in-phase motion with a significant t.
-  std::vector<char> moving(cells, 0);
+  std::vector<char> moving(cells, 0), joins(cells, 0);
   for (size_t c = 0; c < cells; ++c) {
     if (!body[c]) continue;
     double xs = 0, xx = 0;
@@ -122,8 +122,9 @@ AutoRoi find_breathing_roi(FrameSource& source, const Rig& rig, const AutoRoiOpt
     // var(β) = σ²/ΣS² · n/n_eff with σ² = resid/n: correlation inflates it.
     const double se = std::sqrt(resid / (gg * n_eff));
     if (beta > 0 && se > 0 && beta / se > o.min_t) moving[c] = 1;
+    if (beta > 0 && se > 0 && beta / se > std::min(o.grow_t, o.min_t)) joins[c] = 1;
   }
-  // Largest 4-connected region of moving cells.
+  // Largest 4-connected region seeded by moving cells, grown through cells that join.
   std::vector<int> label(cells, -1);
   int best = -1, best_size = 0;
   std::vector<size_t> stack;
@@ -141,7 +142,7 @@ AutoRoi find_breathing_roi(FrameSource& source, const Rig& rig, const AutoRoiOpt
       for (int k = 0; k < 4; ++k) {
         if (ni[k] < 0 || nj[k] < 0 || ni[k] >= g.nx || nj[k] >= g.ny) continue;
         const size_t r = g.index(ni[k], nj[k]);
-        if (moving[r] && label[r] < 0) {
+        if (joins[r] && label[r] < 0) {
           label[r] = static_cast<int>(c);
           stack.push_back(r);
         }

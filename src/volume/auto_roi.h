@@ -18,7 +18,10 @@ struct AutoRoiOptions {
   double band_low_s = 4.0;     ///< slower than this is drift, not breathing
   double band_high_s = 0.2;    ///< faster than this is noise
   double min_t = 6.0;          ///< t-statistic of a cell's in-phase motion with the breathing
-  double margin_m = 0.03;      ///< added around the moving region
+  /// A cell next to a moving region joins it at this lower t (hysteresis, as
+  /// Canny's edge linking): the weakly moving ends of a small breath's torso.
+  double grow_t = 3.0;
+  double margin_m = 0.03;  ///< added around the moving region
 };
 
 struct AutoRoi {
@@ -29,7 +32,8 @@ struct AutoRoi {
 
 /// Reads frames of `source` (up to options.seconds), then returns the box
 /// around the largest connected region that moves in phase with the overall
-/// breathing signal. Throws Error when nothing above the mattress moves.
+/// breathing signal: seeded by cells at t > min_t, grown through neighbours
+/// at t > grow_t. Throws Error when nothing above the mattress moves.
 AutoRoi find_breathing_roi(FrameSource& source, const Rig& rig, const AutoRoiOptions& options = {});
 
 }  // namespace breathcam

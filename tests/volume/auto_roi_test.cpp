@@ -29,6 +29,26 @@ TEST(AutoRoi, FindsTheBreathingTorsoAndNotTheHead) {
   EXPECT_GT(r.moving_cells, 100);
 }
 
+// The paper's smallest breath (exp14, 10 mL) at its 7 fps: few cells pass the
+// seed threshold there, and the weakly moving ends of the torso join only
+// through the region's growth (grow_t). Before it, nothing was found.
+TEST(AutoRoi, FindsASmallBreathAtSevenFps) {
+  sim::PresetOptions o;
+  o.experiments = {14};
+  o.duration_s = 20;
+  o.fps = 7;
+  const sim::Preset p = sim::make_preset("paper-table1", o);
+  const sim::SimulatedSession s(p.sessions[1].spec);
+  auto src = s.frame_source();
+  const AutoRoi r = find_breathing_roi(*src, s.true_rig(p.board));
+  const auto& t = p.sessions[1].spec.scene.phantom;
+  EXPECT_LE(r.roi.min.x(), t.center.x() - t.half_length_m + 0.02);
+  EXPECT_GE(r.roi.max.x(), t.center.x() + t.half_length_m - 0.02);
+  EXPECT_LE(r.roi.min.y(), t.center.y() - t.half_width_m + 0.02);
+  EXPECT_GE(r.roi.max.y(), t.center.y() + t.half_width_m - 0.02);
+  EXPECT_LT(r.roi.max.x(), t.center.x() + t.half_length_m + 0.8 * t.head_radii.x());
+}
+
 TEST(AutoRoi, NothingBreathing) {
   sim::PresetOptions o;
   o.experiments = {1};

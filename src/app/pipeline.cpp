@@ -83,6 +83,7 @@ HeightfieldOptions heightfield_options(const PipelineOptions& a) {
   HeightfieldOptions ho;
   ho.cell_m = a.cell_mm / 1000;
   ho.mattress_reference = !a.no_mattress;
+  ho.mattress.field_order = a.mattress_field == "auto" ? -1 : std::stoi(a.mattress_field);
   return ho;
 }
 
@@ -110,6 +111,9 @@ Curve run_poisson(FrameSource& source, const Rig& rig, const Roi& roi, const Pip
                   const fs::path& out) {
   PoissonVolumeOptions po = a.poisson;
   po.mattress_reference = !a.no_mattress;
+  // poisson reconstructs its samples independently (in parallel), with no
+  // history to choose a field from: "auto" is the offset and radial term there.
+  po.mattress.field_order = a.mattress_field == "auto" ? 0 : std::stoi(a.mattress_field);
   po.points.max_step_m = a.max_step_mm / 1000;
   const PoissonVolume pv(source.cameras(), rig, roi, po);
   std::vector<std::string> names;
@@ -368,6 +372,12 @@ void add_pipeline_flags(CLI::App* cmd, PipelineOptions& o, bool with_method) {
       ->check(CLI::Range(0.5, 20.0));
   cmd->add_flag("--no-mattress-reference", o.no_mattress,
                 "heightfield: do not cancel the cameras' common depth shifts with the mattress");
+  cmd->add_option("--mattress-field", o.mattress_field,
+                  "The mattress reference's model of each frame's common depth error: auto "
+                  "(the data choose), 0 offset + radial term, 1 and a tilt, 2 quadratic, 3 cubic "
+                  "(docs/volume.md)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"auto", "0", "1", "2", "3"}));
   cmd->add_option("--min-coverage", o.min_coverage,
                   "Drop samples where cameras saw less of the ROI than this")
       ->capture_default_str()

@@ -24,6 +24,9 @@ struct PipelineOptions {
   std::string method = "heightfield";
   double cell_mm = 3.0;
   bool no_mattress = false;
+  /// The mattress reference's field: "auto" (chosen by the data) or an order 0–3
+  /// (MattressReferenceOptions::field_order).
+  std::string mattress_field = "auto";
   double min_coverage = 0.5;
   int64_t save_frame = -1;
   double max_step_mm = 20;

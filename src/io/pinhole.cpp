@@ -44,6 +44,17 @@ double correction_r2(const Intrinsics& K, double u, double v) {
   return 0.5 * (du * du + dv * dv);
 }
 
+Eigen::Vector2d correction_xy(const Intrinsics& K, double u, double v) {
+  return {(u - K.cx) / std::max(K.cx, K.width - 1 - K.cx),
+          (v - K.cy) / std::max(K.cy, K.height - 1 - K.cy)};
+}
+
+double correction_mm(const DepthCorrection& c, const Intrinsics& K, double u, double v) {
+  const Eigen::Vector2d p = correction_xy(K, u, v);
+  return c.offset_mm + c.radial_mm * 0.5 * p.squaredNorm() +
+         correction_field_mm(c.field_mm, p.x(), p.y());
+}
+
 PixelBox project_box(const CameraParameters& cam, const Roi& b, double margin) {
   const Intrinsics& K = cam.intrinsics;
   PixelBox box{K.width, K.height, -1, -1};

@@ -75,10 +75,16 @@ struct CameraParameters {
 };
 
 /// Per-camera correction of depth shifts common to large parts of the image,
-/// in mm: corrected = depth − (offset_mm + radial_mm·r²), r = 1 at the image corners.
+/// in mm: corrected = depth − shift, with x = (u − cx)/rx and y = (v − cy)/ry
+/// (rx, ry: the principal point's largest distances to the image's edges, so
+/// |x|, |y| ≤ 1 and r² = (x² + y²)/2 is 1 at the corners):
+/// shift = offset_mm + radial_mm·r² + Σₖ field_mm[k]·mₖ(x, y), over the
+/// monomials m = x, y, x², xy, x³, x²y, xy², y³ (a smooth field, issue 12;
+/// all zero: offset and radial term only).
 struct DepthCorrection {
   double offset_mm = 0;
   double radial_mm = 0;
+  std::array<double, 8> field_mm{};
 };
 
 /// Calibrated rig (spec §4).

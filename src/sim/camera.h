@@ -27,6 +27,12 @@ struct SensorModel {
   double drift_tau_s = 30;             ///< its correlation time
   double drift_rate_mm_per_min = 0.5;  ///< warm-up trend
   double radial_drift_sigma_mm = 0.5;  ///< slow shift that grows towards the image corners
+  /// A smooth error across the image drawn afresh every frame (issue 12):
+  /// a tilt in x and in y and one slow plane wave (wavelength 1.5–4 image
+  /// half-widths, random direction and phase), each of this σ in mm at the
+  /// image's edges. 0 (the default): none. Real sensors show a fraction of a
+  /// mm (docs/simulator.md).
+  double frame_field_sigma_mm = 0;
 
   /// Everything off: exact depth, rounded to the 1 mm the format holds.
   static SensorModel ideal();

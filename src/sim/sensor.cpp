@@ -120,11 +120,21 @@ DepthImage apply_sensor(const DepthRender& clean, const Intrinsics& in, const Se
     }
   }
   const float* normal_table = FastRng::normal_table();
+  const bool field = shift.tilt_x_mm != 0 || shift.tilt_y_mm != 0 || shift.wave_mm != 0;
+  thread_local std::vector<float> field_row;
+  field_row.assign(field ? W : 0, 0.0f);
 
   for (int v = 0; v < H; ++v) {
     const float ry = (v - static_cast<float>(in.cy)) * inv_fy;
     const float rv = (v - static_cast<float>(in.cy)) * rnorm_y;
     const float rv2 = rv * rv;
+    if (field)
+      for (int u = 0; u < W; ++u) {
+        const double x = (u - in.cx) * rnorm_x, y = rv;
+        field_row[u] = static_cast<float>(
+            shift.tilt_x_mm * x + shift.tilt_y_mm * y +
+            shift.wave_mm * std::sin(shift.wave_kx * x + shift.wave_ky * y + shift.wave_phase));
+      }
     for (int u = 0; u < W; ++u) {
       const size_t p = static_cast<size_t>(v) * W + u;
       const float zp = z[p];
@@ -167,6 +177,7 @@ DepthImage apply_sensor(const DepthRender& clean, const Intrinsics& in, const Se
       if (c < cos_max) continue;
       const float sigma = noise_scale * breathcam::kinect_axial_sigma_mm(depth, grazing(c));
       const float mm = depth * 1000.0f + offset + radial * (ru2[u] + rv2) +
+                       (field ? field_row[u] : 0.0f) +
                        sigma * FastRng::normal_from_bits(normal_table, static_cast<uint16_t>(bits));
       // Round to the whole millimetres the format holds (mm > 0 here).
       out.mm[p] = static_cast<uint16_t>(std::min(mm + 0.5f, 65535.0f));

@@ -15,6 +15,10 @@ namespace breathcam::sim {
 struct CommonShift {
   double offset_mm = 0;
   double radial_mm = 0;
+  /// A smooth field across the image, mm, in x = (u − cx)/rx, y = (v − cy)/ry
+  /// (±1 at the edges): tilt_x·x + tilt_y·y + wave_mm·sin(wave_kx·x + wave_ky·y + wave_phase).
+  double tilt_x_mm = 0, tilt_y_mm = 0;
+  double wave_mm = 0, wave_kx = 0, wave_ky = 0, wave_phase = 0;
 };
 
 /// Applies the sensor model to a clean render: range and incidence limits,

@@ -137,6 +137,16 @@ CommonShift SimulatedSession::common_shift(int c, double t, uint64_t frame_seed)
   s.offset_mm = interp_grid(drift_mm_[c], t) + m.drift_rate_mm_per_min * t / 60.0 +
                 m.frame_offset_sigma_mm * rng.normal();
   s.radial_mm = interp_grid(radial_mm_[c], t);
+  if (m.frame_field_sigma_mm > 0) {
+    const double sd = m.frame_field_sigma_mm;
+    s.tilt_x_mm = sd * rng.normal();
+    s.tilt_y_mm = sd * rng.normal();
+    s.wave_mm = sd * rng.normal();
+    const double k = 2 * M_PI / (1.5 + 2.5 * rng.uniform()), dir = 2 * M_PI * rng.uniform();
+    s.wave_kx = k * std::cos(dir);
+    s.wave_ky = k * std::sin(dir);
+    s.wave_phase = 2 * M_PI * rng.uniform();
+  }
   return s;
 }
 

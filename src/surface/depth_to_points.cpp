@@ -35,7 +35,7 @@ PointCloud depth_to_points(const DepthImage& depth, const CameraParameters& came
           }
         if (edge) continue;
       }
-      const double z = (mm - corr.offset_mm - corr.radial_mm * correction_r2(K, u, v)) * 1e-3;
+      const double z = (mm - correction_mm(corr, K, u, v)) * 1e-3;
       const Eigen::Vector3d p = cw * (unproject(K, u, v) * z);
       if ((p.array() >= roi.min.array()).all() && (p.array() <= roi.max.array()).all())
         out.points.push_back(p);

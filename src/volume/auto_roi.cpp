@@ -33,6 +33,12 @@ AutoRoi find_breathing_roi(FrameSource& source, const Rig& rig, const AutoRoiOpt
   HeightfieldOptions ho;
   ho.cell_m = o.fine_cell_m;
   ho.hole_fill_cells = 2;
+  // Offset and radial term only: the search region is most of the bed, and a
+  // richer field extrapolated into it from the ring beyond varies from frame
+  // to frame the same way in every cell, which the motion test below would
+  // take for breathing. (The chosen field aims at the ROI's total, not at
+  // each cell.)
+  ho.mattress.field_order = 0;
   HeightfieldVolume hv(source.cameras(), rig, search, ho);
   // The coarse grid: blocks of b × b fine cells, averaged (one fine cell holds one sample).
   const int b = std::max(1, static_cast<int>(std::lround(o.cell_m / o.fine_cell_m)));

@@ -17,6 +17,10 @@ CameraRays camera_rays(const CameraParameters& cam) {
   r.centre = cw.translation();
   r.ray.resize(static_cast<size_t>(K.width) * K.height);
   r.half_r2.resize(r.ray.size());
+  r.x_col.resize(K.width);
+  r.y_row.resize(K.height);
+  for (int u = 0; u < K.width; ++u) r.x_col[u] = static_cast<float>(correction_xy(K, u, 0).x());
+  for (int v = 0; v < K.height; ++v) r.y_row[v] = static_cast<float>(correction_xy(K, 0, v).y());
   for (int v = 0; v < K.height; ++v)
     for (int u = 0; u < K.width; ++u) {
       const size_t p = static_cast<size_t>(v) * K.width + u;

@@ -18,6 +18,8 @@ struct CameraRays {
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();
   std::vector<Eigen::Vector3f> ray;  ///< row-major, width·height
   std::vector<float> half_r2;
+  /// DepthCorrection's x of every column and y of every row.
+  std::vector<float> x_col, y_row;
   int width = 0, height = 0;
 };
 CameraRays camera_rays(const CameraParameters& camera);

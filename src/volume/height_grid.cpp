@@ -139,18 +139,27 @@ void detail::depth_to_height_grid(const DepthImage& depth, const CameraRays& ray
   const Eigen::Vector3f hi = (roi.max + Eigen::Vector3d::Constant(0.01)).cast<float>();
   const Eigen::Vector3f Cf = C.cast<float>();
   const float off = static_cast<float>(corr.offset_mm), rad = static_cast<float>(corr.radial_mm);
-  for (int v = box.v0; v <= box.v1; ++v)
+  const bool field =
+      std::any_of(corr.field_mm.begin(), corr.field_mm.end(), [](double c) { return c != 0; });
+  thread_local std::vector<float> field_row;  // the smooth field along this row, mm
+  field_row.assign(BW, 0.0f);
+  for (int v = box.v0; v <= box.v1; ++v) {
+    if (field)
+      for (int u = box.u0; u <= box.u1; ++u)
+        field_row[u - box.u0] =
+            static_cast<float>(correction_field_mm(corr.field_mm, rays.x_col[u], rays.y_row[v]));
     for (int u = box.u0; u <= box.u1; ++u) {
       const size_t p = static_cast<size_t>(v) * W + u;
       const uint16_t mm = depth.mm[p];
       if (!mm) continue;
-      const float z = (mm - off - rad * rays.half_r2[p]) * 0.001f;
+      const float z = (mm - off - rad * rays.half_r2[p] - field_row[u - box.u0]) * 0.001f;
       const Eigen::Vector3f w = Cf + rays.ray[p] * z;
       if ((w.array() < lo.array()).any() || (w.array() > hi.array()).any()) continue;
       const size_t b = static_cast<size_t>(v - box.v0) * BW + (u - box.u0);
       P[b] = w;
       zc[b] = z;
     }
+  }
 
   const float step = static_cast<float>(max_step_m);
   for (int v = 0; v + 1 < BH; ++v)

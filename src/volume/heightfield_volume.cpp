@@ -1,5 +1,6 @@
 #include "volume/heightfield_volume.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -47,14 +48,41 @@ HeightfieldVolume::HeightfieldVolume(std::vector<CameraInfo> cameras, const Rig&
 std::vector<VolumeSample> HeightfieldVolume::push(const Frame& f) {
   if (f.camera < 0 || f.camera >= static_cast<int>(streams_.size()))
     throw Error("heightfield: frame of unknown camera " + std::to_string(f.camera));
+  if (!o_.mattress_reference) return process(f, {});
+  const MattressFit m =
+      detail::fit_mattress_reference(f.depth, mattress_px_[f.camera], o_.mattress);
+  if (o_.mattress.field_order >= 0) return process(f, m.ok ? m.correction : DepthCorrection{});
+  if (!field_order_.empty())
+    return process(f, m.ok ? m.by_order[field_order_[f.camera]] : DepthCorrection{});
+  held_.push_back({f, m});
+  std::vector<int> frames(cameras_.size(), 0);
+  for (const Held& h : held_) ++frames[h.frame.camera];
+  const int need = std::max(1, o_.field_order_frames);
+  if (*std::min_element(frames.begin(), frames.end()) < need &&
+      static_cast<int>(held_.size()) < 3 * need * static_cast<int>(cameras_.size()))
+    return {};
+  return choose_field_orders();
+}
+
+std::vector<VolumeSample> HeightfieldVolume::choose_field_orders() {
+  std::vector<FieldOrderChooser> choosers(cameras_.size());
+  field_order_.assign(cameras_.size(), 0);
+  for (const Held& h : held_)
+    if (h.fit.ok) field_order_[h.frame.camera] = choosers[h.frame.camera].add(h.fit);
+  std::vector<VolumeSample> out;
+  for (const Held& h : held_) {
+    const DepthCorrection corr =
+        h.fit.ok ? h.fit.by_order[field_order_[h.frame.camera]] : DepthCorrection{};
+    for (const VolumeSample& v : process(h.frame, corr)) out.push_back(v);
+  }
+  held_.clear();
+  held_.shrink_to_fit();
+  return out;
+}
+
+std::vector<VolumeSample> HeightfieldVolume::process(const Frame& f, const DepthCorrection& corr) {
   if (!clock_.accept(f.camera, f.t_s)) return {};  // duplicated or out-of-order frame: ignored
   Timed timed{f.t_s, HeightGrid::covering(roi_, o_.cell_m)};
-  DepthCorrection corr;
-  if (o_.mattress_reference) {
-    const MattressFit m =
-        detail::fit_mattress_reference(f.depth, mattress_px_[f.camera], o_.mattress);
-    if (m.ok) corr = m.correction;
-  }
   detail::depth_to_height_grid(f.depth, rays_[f.camera], grid_box_[f.camera], roi_, corr,
                                o_.max_step_m, timed.grid);
   streams_[f.camera].push_back(std::move(timed));
@@ -71,6 +99,7 @@ std::vector<VolumeSample> HeightfieldVolume::push(const Frame& f) {
 
 std::vector<VolumeSample> HeightfieldVolume::finish() {
   std::vector<VolumeSample> out;
+  if (!held_.empty()) out = choose_field_orders();
   for (double t : pending_) out.push_back(compute(t));
   pending_.clear();
   return out;

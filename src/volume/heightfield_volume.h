@@ -19,6 +19,10 @@
 namespace breathcam {
 
 struct HeightfieldOptions {
+  /// With the mattress field's order chosen by the data, each camera's is
+  /// chosen from this many of its first frames' fits (or three times as many
+  /// frames in all, should a camera be silent); they are held back till then.
+  int field_order_frames = 30;
   double cell_m = 0.003;           ///< grid cell side, m (a Kinect v2 pixel is about 3 mm at 1 m)
   double max_step_m = 0.02;        ///< no surface across a depth step larger than this
   int hole_fill_cells = 8;         ///< fill holes up to this many cells from data
@@ -31,7 +35,9 @@ struct HeightfieldOptions {
 /// each frame of the reference camera (the first camera that is sending),
 /// computed once every other camera has a frame at or after that instant, by
 /// linear interpolation in time of each camera's grid. A lost frame only
-/// widens that interval; no spike.
+/// widens that interval; no spike. When the data choose the mattress field
+/// (MattressReferenceOptions::field_order −1), the first field_order_frames
+/// frames of each camera are held back until its order is chosen.
 class HeightfieldVolume {
  public:
   HeightfieldVolume(std::vector<CameraInfo> cameras, const Rig& rig, const Roi& roi,
@@ -67,12 +73,23 @@ class HeightfieldVolume {
   using Stream = std::deque<Timed>;  // one camera's grids still needed for interpolation
   VolumeSample compute(double t);
   void drop_old(double t);
+  std::vector<VolumeSample> process(const Frame& frame, const DepthCorrection& correction);
+  std::vector<VolumeSample> choose_field_orders();
 
   std::vector<CameraInfo> cameras_;
   std::vector<CameraParameters> params_;
   std::vector<detail::CameraRays> rays_;
   std::vector<PixelBox> grid_box_;
   std::vector<detail::MattressPixels> mattress_px_;
+  // When the data choose the mattress field's order (field_order −1): each
+  // camera's is chosen once, from its first frames, which are held back until
+  // then so that no sample changes model midway (a step in the curve).
+  struct Held {
+    Frame frame;
+    MattressFit fit;
+  };
+  std::vector<Held> held_;
+  std::vector<int> field_order_;  // per camera; empty until chosen
   Roi roi_;
   HeightfieldOptions o_;
   std::vector<Stream> streams_;

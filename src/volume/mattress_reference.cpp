@@ -1,5 +1,8 @@
 #include "volume/mattress_reference.h"
 
+#include <Eigen/Cholesky>
+
+#include <algorithm>
 #include <cmath>
 
 #include "io/pinhole.h"
@@ -7,10 +10,43 @@
 
 namespace breathcam {
 
+namespace {
+// The shift's basis: 1, r², then DepthCorrection's monomials x, y, x², xy,
+// x³, x²y, xy², y³. Orders 0…3 use the first 2, 4, 6 and 10.
+constexpr int kTerms = 10;
+constexpr std::array<int, 4> kOrderTerms = {2, 4, 6, 10};
+using Basis = Eigen::Matrix<double, kTerms, 1>;
+
+Basis basis(double half_r2, double x, double y) {
+  Basis b;
+  b << 1, half_r2, x, y, x * x, x * y, x * x * x, x * x * y, x * y * y, y * y * y;
+  return b;
+}
+}  // namespace
+
 MattressFit fit_mattress_reference(const DepthImage& depth, const CameraParameters& cam,
                                    const Roi& roi, const MattressReferenceOptions& o) {
   return detail::fit_mattress_reference(
       depth, detail::mattress_pixels(detail::camera_rays(cam), roi, o), o);
+}
+
+int FieldOrderChooser::add(const MattressFit& f) {
+  ++frames_;
+  for (int s = 0; s < 4; ++s) {
+    const double d = f.roi_shift_mm[s] - f.roi_shift_mm[3];
+    d2_[s] += d * d;
+    var_[s] += f.roi_shift_var_mm2[s];
+  }
+  int best = 3;
+  double best_mse = var_[3];
+  for (int s = 2; s >= 0; --s) {
+    const double mse = std::max(0.0, d2_[s] - (var_[3] - var_[s])) + var_[s];
+    if (mse <= best_mse) {
+      best = s;
+      best_mse = mse;
+    }
+  }
+  return best;
 }
 
 detail::MattressPixels detail::mattress_pixels(const CameraRays& rays, const Roi& roi,
@@ -19,53 +55,99 @@ detail::MattressPixels detail::mattress_pixels(const CameraRays& rays, const Roi
   m.centre_z = static_cast<float>(rays.centre.z());
   const double x0 = roi.min.x(), x1 = roi.max.x(), y0 = roi.min.y(), y1 = roi.max.y(),
                g = o.margin_m;
+  Basis focus = Basis::Zero();
+  double area = 0;
   for (size_t p = 0; p < rays.ray.size(); ++p) {
     const Eigen::Vector3d d = rays.ray[p].cast<double>();
     if (d.z() >= 0) continue;  // never reaches the mattress
     const Eigen::Vector3d w = rays.centre + d * (-rays.centre.z() / d.z());
     const bool in_ring = w.x() > x0 - g && w.x() < x1 + g && w.y() > y0 - g && w.y() < y1 + g;
     const bool in_roi = w.x() > x0 && w.x() < x1 && w.y() > y0 && w.y() < y1;
+    const float xu = rays.x_col[p % rays.width], yv = rays.y_row[p / rays.width];
+    if (in_roi) {
+      // A pixel's footprint on z = 0 grows as depth² / |g|, depth = −Cz / g; a
+      // depth shift s moves the height there by g·s.
+      const double a = 1 / std::pow(std::abs(d.z()), 3);
+      focus += a * d.z() * basis(rays.half_r2[p], xu, yv);
+      area += a;
+    }
     if (!in_ring || in_roi) continue;
     m.index.push_back(static_cast<uint32_t>(p));
     m.g.push_back(static_cast<float>(d.z()));
     m.half_r2.push_back(rays.half_r2[p]);
+    m.x.push_back(xu);
+    m.y.push_back(yv);
   }
+  if (area > 0)
+    for (int k = 0; k < kTerms; ++k) m.focus[k] = focus[k] / area;
   return m;
 }
 
 MattressFit detail::fit_mattress_reference(const DepthImage& depth, const MattressPixels& px,
                                            const MattressReferenceOptions& o) {
   // World height of a mattress pixel: z = Cz + g·depth. A common shift
-  // (offset + radial·r²/2, mm) adds g·shift/1000: least squares over the
-  // pixels within the tolerance of z = 0, a little ridge on the radial term.
+  // (Σ βₖ φₖ, mm) adds g·shift/1000: least squares over the pixels within the
+  // tolerance of z = 0, a little ridge on the radial term (nearly collinear
+  // with the offset over a ring).
   const float tol = static_cast<float>(o.tolerance_m);
-  double a00 = 0, a01 = 0, a11 = 0, b0 = 0, b1 = 0, zz = 0;
+  Eigen::Matrix<double, kTerms, kTerms> A = Eigen::Matrix<double, kTerms, kTerms>::Zero();
+  Basis b = Basis::Zero();
+  double zz = 0;
   int n = 0;
   for (size_t k = 0; k < px.index.size(); ++k) {
     const uint16_t mm = depth.mm[px.index[k]];
     if (!mm) continue;
     const float z = px.centre_z + px.g[k] * (mm * 0.001f);
     if (std::abs(z) > tol) continue;
-    const double g = px.g[k] * 1e-3, gr = g * px.half_r2[k];
-    a00 += g * g;
-    a01 += g * gr;
-    a11 += gr * gr;
-    b0 += g * z;
-    b1 += gr * z;
+    const Basis a = (px.g[k] * 1e-3) * basis(px.half_r2[k], px.x[k], px.y[k]);
+    A.selfadjointView<Eigen::Lower>().rankUpdate(a);
+    b += a * z;
     zz += static_cast<double>(z) * z;
     ++n;
   }
   MattressFit fit;
   if (n < o.min_points) return fit;
-  a11 += 1e-3 * a00;
-  const double det = a00 * a11 - a01 * a01;
-  if (!(det > 0)) return fit;
-  const double off = (a11 * b0 - a01 * b1) / det, rad = (a00 * b1 - a01 * b0) / det;
-  fit.correction = {off, rad};
-  // Residual Σ(z − A·x)² = Σz² − 2·bᵀx + xᵀA x.
-  const double res = zz - 2 * (b0 * off + b1 * rad) +
-                     (a00 * off * off + 2 * a01 * off * rad + (a11 - 1e-3 * a00) * rad * rad);
-  fit.rms_mm = std::sqrt(std::max(0.0, res) / n) * 1000;
+  A = A.selfadjointView<Eigen::Lower>();
+  A(1, 1) += 1e-3 * A(0, 0);
+  for (int k = 2; k < kTerms; ++k) A(k, k) *= 1 + 1e-9;
+  // Residual Σ(z − aᵀβ)² = Σz² − 2·bᵀβ + βᵀAβ (the ridge left in: it is tiny).
+  std::array<Basis, 4> beta;
+  double rss_full = 0;
+  for (int s = 0; s < 4; ++s) {
+    const int m = kOrderTerms[s];
+    const Eigen::MatrixXd As = A.topLeftCorner(m, m);
+    const Eigen::LDLT<Eigen::MatrixXd> ldlt(As);
+    if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().array() > 0).all()) {
+      if (s == 0) return fit;
+      beta[s] = beta[s - 1];  // a ring too small for this order: the order below
+    } else {
+      beta[s] = Basis::Zero();
+      beta[s].head(m) = ldlt.solve(b.head(m));
+    }
+    if (s == 3) rss_full = std::max(0.0, zz - 2 * b.dot(beta[s]) + beta[s].dot(A * beta[s]));
+  }
+  const double noise_var = rss_full / std::max(1, n - kTerms);  // m², per pixel
+  const Eigen::Map<const Basis> c(px.focus.data());
+  for (int s = 0; s < 4; ++s) {
+    const int m = kOrderTerms[s];
+    DepthCorrection& d = fit.by_order[s];
+    d.offset_mm = beta[s][0];
+    d.radial_mm = beta[s][1];
+    for (int k = 2; k < kTerms; ++k) d.field_mm[k - 2] = beta[s][k];
+    fit.roi_shift_mm[s] = c.dot(beta[s]);
+    const Eigen::MatrixXd As = A.topLeftCorner(m, m);
+    const Eigen::VectorXd cs = c.head(m);
+    fit.roi_shift_var_mm2[s] = noise_var * cs.dot(As.ldlt().solve(cs));
+  }
+  // Order 0 reproduces the offset + radial fit exactly as before (its normal
+  // equations are the same 2 × 2).
+  fit.order = o.field_order >= 0 ? std::min(o.field_order, 3) : 0;
+  if (o.field_order < 0) {
+    FieldOrderChooser one;
+    fit.order = one.add(fit);
+  }
+  fit.correction = fit.by_order[fit.order];
+  fit.rms_mm = std::sqrt(rss_full / n) * 1000;
   fit.points = n;
   fit.ok = true;
   return fit;

@@ -1,9 +1,11 @@
 #include "volume/heightfield_volume.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
 #include "io/frame_source.h"
+#include "io/pinhole.h"
 #include "sim/presets.h"
 #include "sim/sensor.h"
 #include "sim/simulation.h"
@@ -22,8 +24,8 @@ struct Processed {
 };
 
 Processed process(const sim::SimulatedSession& s, const Rig& rig, const Roi& roi,
-                  std::vector<Frame>* frames = nullptr) {
-  HeightfieldVolume hv(s.cameras(), rig, roi);
+                  std::vector<Frame>* frames = nullptr, const HeightfieldOptions& options = {}) {
+  HeightfieldVolume hv(s.cameras(), rig, roi, options);
   Processed r;
   auto feed = [&](const Frame& f) {
     for (const auto& v : hv.push(f)) r.curve.push_back(v);
@@ -162,8 +164,10 @@ TEST(Heightfield, CameraThatStopsIsLeftOutWithAWarning) {
 TEST(Heightfield, ObserverSeesEverySampleOfABatch) {
   const sim::Preset p = paper(1, 1.0);
   const sim::SimulatedSession s(p.sessions[1].spec);
+  HeightfieldOptions ho;
+  ho.field_order_frames = 2;  // the first frames are held back while the field's order is chosen
   HeightfieldVolume hv(s.cameras(), s.true_rig(p.board),
-                       sim::hand_roi(p.sessions[1].spec.scene.phantom));
+                       sim::hand_roi(p.sessions[1].spec.scene.phantom), ho);
   std::vector<VolumeSample> observed;
   hv.set_observer([&](const VolumeSample& v, const HeightGrid& fused, double coverage) {
     EXPECT_DOUBLE_EQ(v.volume_ml, grid_volume_ml(fused));  // this sample's own grid
@@ -212,32 +216,105 @@ TEST(Heightfield, RoiOutsideEveryViewHasNoCoverage) {
   EXPECT_EQ(hv.last_coverage(), 0.0);
 }
 
-TEST(MattressReference, RecoversACommonShift) {
+// A smooth error across every frame (sim: SensorModel::frame_field_sigma_mm)
+// is taken out by the field the data choose: the adult torso's curve, whose
+// large ROI multiplies every 0.1 mm of height error by 28 mL, against the
+// offset and radial term alone. Without such an error, the choice costs
+// little.
+TEST(Heightfield, SmoothFrameErrorIsTakenOut) {
+  sim::PresetOptions o;
+  o.duration_s = 3;
+  const sim::Preset p = sim::make_preset("adult-ventilated", o);
+  for (const double field_mm : {0.3, 0.0}) {
+    sim::SessionSpec spec = p.sessions[1].spec;
+    for (auto& c : spec.cameras) c.sensor.frame_field_sigma_mm = field_mm;
+    const sim::SimulatedSession s(spec);
+    const Roi roi = sim::hand_roi(spec.scene.phantom);
+    HeightfieldOptions plain;
+    plain.mattress.field_order = 0;
+    const Agreement before = agreement(process(s, s.true_rig(p.board), roi, nullptr, plain), s);
+    const Agreement chosen = agreement(process(s, s.true_rig(p.board), roi), s);
+    std::printf("frame field %.1f mm: residual %.2f mL (offset + radial), %.2f mL (chosen)\n",
+                field_mm, before.residual_ml, chosen.residual_ml);
+    if (field_mm > 0)
+      EXPECT_LT(chosen.residual_ml, 0.8 * before.residual_ml);
+    else
+      EXPECT_LT(chosen.residual_ml, 1.15 * before.residual_ml);
+  }
+}
+
+// One frame of camera 0 from the ideal sensor with a known common shift, and
+// the pixels where the ROI's centre and corners meet the mattress plane.
+struct ShiftedFrame {
+  sim::SimCamera cam;
+  Roi roi;
+  DepthImage depth;
+  std::vector<Eigen::Vector2d> roi_pixels;
+};
+ShiftedFrame shifted_frame(const sim::CommonShift& shift) {
   const sim::Preset p = paper(1, 0.2);
   sim::SessionSpec spec = p.sessions[1].spec;
   for (auto& c : spec.cameras) c.sensor = sim::SensorModel::ideal();
   const sim::SimulatedSession s(spec);
-  const Roi roi = sim::hand_roi(spec.scene.phantom);
+  ShiftedFrame f;
+  f.roi = sim::hand_roi(spec.scene.phantom);
   sim::DepthRender clean;
   s.render_clean(0, 0.1, clean);
-  const auto& cam = spec.cameras[0];
-  const DepthImage d = sim::apply_sensor(clean, cam.intrinsics, cam.sensor, {2.5, 1.5}, 1);
-  const MattressFit fit = fit_mattress_reference(d, {cam.intrinsics, cam.world_to_camera}, roi);
+  f.cam = spec.cameras[0];
+  f.depth = sim::apply_sensor(clean, f.cam.intrinsics, f.cam.sensor, shift, 1);
+  const Roi& r = f.roi;
+  for (const Eigen::Vector3d& w :
+       {Eigen::Vector3d(0.5 * (r.min + r.max)), r.min, r.max,
+        Eigen::Vector3d(r.max.x(), r.min.y(), 0.0), Eigen::Vector3d(r.min.x(), r.max.y(), 0.0)}) {
+    const Eigen::Vector3d c = f.cam.world_to_camera * Eigen::Vector3d(w.x(), w.y(), 0.0);
+    f.roi_pixels.emplace_back(f.cam.intrinsics.fx * c.x() / c.z() + f.cam.intrinsics.cx,
+                              f.cam.intrinsics.fy * c.y() / c.z() + f.cam.intrinsics.cy);
+  }
+  return f;
+}
+
+// A tilt of the whole image is recovered by the order-1 field, which the
+// offset and radial term alone cannot; one frame's choice takes it.
+TEST(MattressReference, RecoversATilt) {
+  sim::CommonShift shift;
+  shift.offset_mm = 1.0;
+  shift.tilt_x_mm = 3.0;
+  shift.tilt_y_mm = -2.0;
+  const ShiftedFrame f = shifted_frame(shift);
+  MattressReferenceOptions mo;
+  double worst[2] = {0, 0};
+  for (const int order : {0, 1, -1}) {
+    mo.field_order = order;
+    const MattressFit fit =
+        fit_mattress_reference(f.depth, {f.cam.intrinsics, f.cam.world_to_camera}, f.roi, mo);
+    ASSERT_TRUE(fit.ok);
+    if (order < 0) {
+      EXPECT_GE(fit.order, 1);
+      continue;
+    }
+    for (const Eigen::Vector2d& px : f.roi_pixels) {
+      const Eigen::Vector2d xy = correction_xy(f.cam.intrinsics, px.x(), px.y());
+      const double truth = 1.0 + 3.0 * xy.x() - 2.0 * xy.y();
+      const double got = correction_mm(fit.correction, f.cam.intrinsics, px.x(), px.y());
+      worst[order] = std::max(worst[order], std::abs(got - truth));
+    }
+  }
+  EXPECT_LT(worst[1], 0.1);
+  EXPECT_GT(worst[0], 0.2);  // why the field is needed
+}
+
+TEST(MattressReference, RecoversACommonShift) {
+  const ShiftedFrame f = shifted_frame({2.5, 1.5});
+  const MattressFit fit =
+      fit_mattress_reference(f.depth, {f.cam.intrinsics, f.cam.world_to_camera}, f.roi);
   ASSERT_TRUE(fit.ok);
   EXPECT_GT(fit.points, 10000);
   // Offset and radial term are nearly collinear over the ring; what matters is
   // the shift they predict inside the ROI, at its centre and its corners.
-  const double rx = 1 / std::max(cam.intrinsics.cx, cam.intrinsics.width - 1 - cam.intrinsics.cx);
-  const double ry = 1 / std::max(cam.intrinsics.cy, cam.intrinsics.height - 1 - cam.intrinsics.cy);
-  for (const Eigen::Vector3d& w : {Eigen::Vector3d(0.5 * (roi.min + roi.max)), roi.min,
-                                   Eigen::Vector3d(roi.max.x(), roi.min.y(), 0.0)}) {
-    const Eigen::Vector3d c = cam.world_to_camera * Eigen::Vector3d(w.x(), w.y(), 0.0);
-    const double u = cam.intrinsics.fx * c.x() / c.z() + cam.intrinsics.cx,
-                 v = cam.intrinsics.fy * c.y() / c.z() + cam.intrinsics.cy;
-    const double half_r2 = 0.5 * (std::pow((u - cam.intrinsics.cx) * rx, 2) +
-                                  std::pow((v - cam.intrinsics.cy) * ry, 2));
-    EXPECT_NEAR(fit.correction.offset_mm + fit.correction.radial_mm * half_r2, 2.5 + 1.5 * half_r2,
-                0.1);
+  for (const Eigen::Vector2d& px : f.roi_pixels) {
+    const double half_r2 = correction_r2(f.cam.intrinsics, px.x(), px.y());
+    EXPECT_NEAR(correction_mm(fit.correction, f.cam.intrinsics, px.x(), px.y()),
+                2.5 + 1.5 * half_r2, 0.1);
   }
 }
 

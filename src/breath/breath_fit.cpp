@@ -72,6 +72,17 @@ struct Continuity {
   }
 };
 
+// A breath's log IT (or log τ) about the run's: the hierarchical prior.
+struct Pooled {
+  int slot;
+  double weight;  // 1 / the prior's SD
+  template <typename T>
+  bool operator()(const T* breath, const T* run, T* r) const {
+    r[0] = (breath[slot] - run[0]) * T(weight);
+    return true;
+  }
+};
+
 // The samples with ta ≤ t ≤ tb (curve in time order).
 std::pair<std::vector<VolumeSample>::const_iterator, std::vector<VolumeSample>::const_iterator>
 samples_within(const std::vector<VolumeSample>& curve, double ta, double tb) {
@@ -134,6 +145,19 @@ bool solve(const std::vector<VolumeSample>& curve, double ta, double tb, double 
         new ceres::AutoDiffCostFunction<Continuity, 1, kSlots, kSlots, kShapeSlots>(
             new Continuity{1 / o.continuity_sigma}),
         nullptr, p[j - 1].data(), p[j].data(), shape.data());
+  // The run's typical log IT and log τ, started at the breaths' means.
+  std::array<double, 2> run{0, 0};
+  for (int j = 0; j < m; ++j) run[0] += p[j][kLogTi] / m, run[1] += p[j][kLogTau] / m;
+  const std::array<std::pair<int, double>, 2> pooled = {
+      {{kLogTi, o.ti_spread}, {kLogTau, o.tau_spread}}};
+  for (int q = 0; q < 2; ++q) {
+    if (!(pooled[q].second > 0) || m < 2) continue;
+    problem.AddParameterBlock(&run[q], 1);
+    for (int j = 0; j < m; ++j)
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<Pooled, 1, kSlots, 1>(
+                                   new Pooled{pooled[q].first, 1 / pooled[q].second}),
+                               nullptr, p[j].data(), &run[q]);
+  }
   // Unused slots held.
   for (int j = 1; j <= m; ++j) {
     const std::vector<int> fixed =

@@ -59,6 +59,15 @@ struct BreathFitOptions {
   /// the per-sample noise from the model (rms), keeps its local fits.
   double max_peak_shift = 0.2;
   double max_rms_sigma = 2;
+  /// The breaths of a run share a typical inspiratory time and expiratory
+  /// time constant: each breath's log IT and log τ have a Gaussian prior of
+  /// this SD about the run's own (fitted) value, a hierarchical model whose
+  /// maximum a posteriori is the fit. In noise, a free corner follows the
+  /// noise and lifts the peak; the run's other breaths hold it. With clear
+  /// breaths the data outweigh it. 0: no pooling. (Breath-to-breath IT varies
+  /// by 10–20 % in quiet breathing and hardly at all on a ventilator.)
+  double ti_spread = 0.15;
+  double tau_spread = 0.3;
   int max_iterations = 50;  ///< of the least-squares solve of a run
 };
 

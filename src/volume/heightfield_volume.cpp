@@ -49,11 +49,11 @@ std::vector<VolumeSample> HeightfieldVolume::push(const Frame& f) {
   if (f.camera < 0 || f.camera >= static_cast<int>(streams_.size()))
     throw Error("heightfield: frame of unknown camera " + std::to_string(f.camera));
   if (!o_.mattress_reference) return process(f, {});
-  const MattressFit m =
-      detail::fit_mattress_reference(f.depth, mattress_px_[f.camera], o_.mattress);
-  if (o_.mattress.field_order >= 0) return process(f, m.ok ? m.correction : DepthCorrection{});
-  if (!field_order_.empty())
-    return process(f, m.ok ? m.by_order[field_order_[f.camera]] : DepthCorrection{});
+  // A given order, or the one chosen for this camera: only that one is fitted.
+  MattressReferenceOptions mo = o_.mattress;
+  if (mo.field_order < 0 && !field_order_.empty()) mo.field_order = field_order_[f.camera];
+  const MattressFit m = detail::fit_mattress_reference(f.depth, mattress_px_[f.camera], mo);
+  if (mo.field_order >= 0) return process(f, m.ok ? m.correction : DepthCorrection{});
   held_.push_back({f, m});
   std::vector<int> frames(cameras_.size(), 0);
   for (const Held& h : held_) ++frames[h.frame.camera];

@@ -22,6 +22,38 @@ Basis basis(double half_r2, double x, double y) {
   b << 1, half_r2, x, y, x * x, x * y, x * x * x, x * x * y, x * y * y, y * y * y;
   return b;
 }
+
+// A ring pixel's row of the design: the height a unit of each term puts there.
+template <int M>
+Eigen::Matrix<double, M, 1> design_row(const detail::MattressPixels& px, size_t k) {
+  return (px.g[k] * 1e-3) * basis(px.half_r2[k], px.x[k], px.y[k]).template head<M>();
+}
+
+// The normal equations of the first M terms over the ring's pixels within
+// the tolerance of z = 0: A (lower triangle), b, Σz², n. A is the whole
+// ring's (fixed, px.gram) less the pixels left out this frame, which are few:
+// a frame costs M multiply-adds a pixel, not M².
+template <int M>
+void accumulate(const DepthImage& depth, const detail::MattressPixels& px, float tol,
+                Eigen::Matrix<double, kTerms, kTerms>& A, Basis& b, double& zz, int& n) {
+  Eigen::Matrix<double, M, M> out = Eigen::Matrix<double, M, M>::Zero();
+  Eigen::Matrix<double, M, 1> bm = Eigen::Matrix<double, M, 1>::Zero();
+  for (size_t k = 0; k < px.index.size(); ++k) {
+    const uint16_t mm = depth.mm[px.index[k]];
+    const float z = px.centre_z + px.g[k] * (mm * 0.001f);
+    const Eigen::Matrix<double, M, 1> a = design_row<M>(px, k);
+    if (!mm || std::abs(z) > tol) {
+      out.template selfadjointView<Eigen::Lower>().rankUpdate(a);
+      continue;
+    }
+    bm += a * z;
+    zz += static_cast<double>(z) * z;
+    ++n;
+  }
+  const Eigen::Map<const Eigen::Matrix<double, kTerms, kTerms>> gram(px.gram.data());
+  A.template topLeftCorner<M, M>() = gram.template topLeftCorner<M, M>() - out;
+  b.template head<M>() = bm;
+}
 }  // namespace
 
 MattressFit fit_mattress_reference(const DepthImage& depth, const CameraParameters& cam,
@@ -78,6 +110,10 @@ detail::MattressPixels detail::mattress_pixels(const CameraRays& rays, const Roi
     m.x.push_back(xu);
     m.y.push_back(yv);
   }
+  Eigen::Matrix<double, kTerms, kTerms> gram = Eigen::Matrix<double, kTerms, kTerms>::Zero();
+  for (size_t k = 0; k < m.index.size(); ++k)
+    gram.selfadjointView<Eigen::Lower>().rankUpdate(design_row<kTerms>(m, k));
+  std::copy(gram.data(), gram.data() + kTerms * kTerms, m.gram.begin());
   if (area > 0)
     for (int k = 0; k < kTerms; ++k) m.focus[k] = focus[k] / area;
   return m;
@@ -89,21 +125,26 @@ MattressFit detail::fit_mattress_reference(const DepthImage& depth, const Mattre
   // (Σ βₖ φₖ, mm) adds g·shift/1000: least squares over the pixels within the
   // tolerance of z = 0, a little ridge on the radial term (nearly collinear
   // with the offset over a ring).
+  // Only the orders needed: a given one, or all four for the choice.
+  const int top = o.field_order >= 0 ? std::min(o.field_order, 3) : 3;
   const float tol = static_cast<float>(o.tolerance_m);
   Eigen::Matrix<double, kTerms, kTerms> A = Eigen::Matrix<double, kTerms, kTerms>::Zero();
   Basis b = Basis::Zero();
   double zz = 0;
   int n = 0;
-  for (size_t k = 0; k < px.index.size(); ++k) {
-    const uint16_t mm = depth.mm[px.index[k]];
-    if (!mm) continue;
-    const float z = px.centre_z + px.g[k] * (mm * 0.001f);
-    if (std::abs(z) > tol) continue;
-    const Basis a = (px.g[k] * 1e-3) * basis(px.half_r2[k], px.x[k], px.y[k]);
-    A.selfadjointView<Eigen::Lower>().rankUpdate(a);
-    b += a * z;
-    zz += static_cast<double>(z) * z;
-    ++n;
+  switch (top) {
+    case 0:
+      accumulate<2>(depth, px, tol, A, b, zz, n);
+      break;
+    case 1:
+      accumulate<4>(depth, px, tol, A, b, zz, n);
+      break;
+    case 2:
+      accumulate<6>(depth, px, tol, A, b, zz, n);
+      break;
+    default:
+      accumulate<10>(depth, px, tol, A, b, zz, n);
+      break;
   }
   MattressFit fit;
   if (n < o.min_points) return fit;
@@ -113,7 +154,7 @@ MattressFit detail::fit_mattress_reference(const DepthImage& depth, const Mattre
   // Residual Σ(z − aᵀβ)² = Σz² − 2·bᵀβ + βᵀAβ (the ridge left in: it is tiny).
   std::array<Basis, 4> beta;
   double rss_full = 0;
-  for (int s = 0; s < 4; ++s) {
+  for (int s = 0; s <= top; ++s) {
     const int m = kOrderTerms[s];
     const Eigen::MatrixXd As = A.topLeftCorner(m, m);
     const Eigen::LDLT<Eigen::MatrixXd> ldlt(As);
@@ -124,12 +165,13 @@ MattressFit detail::fit_mattress_reference(const DepthImage& depth, const Mattre
       beta[s] = Basis::Zero();
       beta[s].head(m) = ldlt.solve(b.head(m));
     }
-    if (s == 3) rss_full = std::max(0.0, zz - 2 * b.dot(beta[s]) + beta[s].dot(A * beta[s]));
+    if (s == top) rss_full = std::max(0.0, zz - 2 * b.dot(beta[s]) + beta[s].dot(A * beta[s]));
   }
-  const double noise_var = rss_full / std::max(1, n - kTerms);  // m², per pixel
+  for (int s = top + 1; s < 4; ++s) beta[s] = beta[top];  // not fitted: the highest that was
+  const double noise_var = rss_full / std::max(1, n - kOrderTerms[top]);  // m², per pixel
   const Eigen::Map<const Basis> c(px.focus.data());
   for (int s = 0; s < 4; ++s) {
-    const int m = kOrderTerms[s];
+    const int m = kOrderTerms[std::min(s, top)];
     DepthCorrection& d = fit.by_order[s];
     d.offset_mm = beta[s][0];
     d.radial_mm = beta[s][1];
@@ -141,7 +183,7 @@ MattressFit detail::fit_mattress_reference(const DepthImage& depth, const Mattre
   }
   // Order 0 reproduces the offset + radial fit exactly as before (its normal
   // equations are the same 2 × 2).
-  fit.order = o.field_order >= 0 ? std::min(o.field_order, 3) : 0;
+  fit.order = top;
   if (o.field_order < 0) {
     FieldOrderChooser one;
     fit.order = one.add(fit);

@@ -24,10 +24,11 @@ struct MattressFit {
   DepthCorrection correction;  ///< of `order`
   int order = 0;
   int points = 0;
-  double rms_mm = 0;  ///< scatter of the mattress about z = 0 after the cubic field
+  double rms_mm = 0;  ///< scatter of the mattress about z = 0 after the highest order fitted
   bool ok = false;
   /// Every order's fit, and its estimate of the mean height error over the
   /// ROI (mm) with that estimate's variance from the mattress's scatter (mm²).
+  /// With a given field_order, the orders above it repeat it (not fitted).
   std::array<DepthCorrection, 4> by_order;
   std::array<double, 4> roi_shift_mm{}, roi_shift_var_mm2{};
 };
@@ -65,6 +66,9 @@ struct MattressPixels {
   /// it, each weighted by its footprint there) of g·φₖ, the height a unit of
   /// each basis function of the shift puts there. Zero without such pixels.
   std::array<double, 10> focus{};
+  /// Σ aaᵀ over every pixel above, a its row of the fit's design (lower
+  /// triangle, column-major 10 × 10): a frame subtracts the pixels it leaves out.
+  std::array<double, 100> gram{};
 };
 MattressPixels mattress_pixels(const CameraRays& rays, const Roi& roi,
                                const MattressReferenceOptions& options);

@@ -20,3 +20,8 @@ target_link_libraries(poisson_bench PRIVATE breathcam::volume breathcam::sim Ope
 add_executable(breath_sweep breath_sweep.cpp)
 target_include_directories(breath_sweep PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(breath_sweep PRIVATE breathcam::breath breathcam::sim Threads::Threads)
+
+# Not a Google Benchmark: the heightfield curve's gain and noise against the truth (issue 12).
+add_executable(volume_accuracy volume_accuracy.cpp)
+target_include_directories(volume_accuracy PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(volume_accuracy PRIVATE breathcam::volume breathcam::sim)

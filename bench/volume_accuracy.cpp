@@ -1,0 +1,192 @@
+// Not a Google Benchmark: the heightfield curve against the simulator's truth
+// (issue 12, items 3 and 4; the tables of docs/volume.md). Each case builds a
+// paper-table1 or adult session in memory, processes it with the true rig and
+// the hand ROI, and prints the slope of the least-squares line from the truth
+// to the curve (1: breaths of the right size) and the rms residual about it.
+//
+//   volume_accuracy [--gain] [--field] [--duration S] [--seed N]
+//
+// --gain: one thing varied at a time on exp06 and exp09 (the gain's error
+// budget); --field: every mattress-field order with and without the
+// simulator's smooth per-frame error (frame_field_sigma_mm 0.3 mm). Neither:
+// both. Each case takes a few seconds a simulated second.
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "io/frame_source.h"
+#include "sim/presets.h"
+#include "sim/simulation.h"
+#include "volume/heightfield_volume.h"
+
+using namespace breathcam;
+
+namespace {
+
+struct Agreement {
+  double slope = 0, residual_ml = 0;
+};
+
+Agreement run(const sim::SessionSpec& spec, const sim::Preset& p, const HeightfieldOptions& ho,
+              double roi_grow_m) {
+  const sim::SimulatedSession s(spec);
+  Roi roi = sim::hand_roi(spec.scene.phantom);
+  roi.min.head<2>().array() -= roi_grow_m;
+  roi.max.head<2>().array() += roi_grow_m;
+  HeightfieldVolume hv(s.cameras(), s.true_rig(p.board), roi, ho);
+  std::vector<VolumeSample> c;
+  for (auto src = s.frame_source(); auto f = src->next();)
+    for (const auto& v : hv.push(*f)) c.push_back(v);
+  for (const auto& v : hv.finish()) c.push_back(v);
+  double n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
+  for (const auto& q : c) {
+    const double x = s.torso_volume_ml(q.t_s), y = q.volume_ml;
+    n += 1, sx += x, sy += y, sxx += x * x, sxy += x * y;
+  }
+  Agreement a;
+  a.slope = (n * sxy - sx * sy) / (n * sxx - sx * sx);
+  const double icpt = (sy - a.slope * sx) / n;
+  double r = 0;
+  for (const auto& q : c) {
+    const double e = q.volume_ml - icpt - a.slope * s.torso_volume_ml(q.t_s);
+    r += e * e;
+  }
+  a.residual_ml = std::sqrt(r / n);
+  return a;
+}
+
+sim::Preset preset(const std::string& name, int experiment, double duration, uint64_t seed,
+                   double elevation_deg = 45) {
+  sim::PresetOptions o;
+  if (experiment > 0) o.experiments = {experiment};
+  o.duration_s = duration;
+  o.seed = seed;
+  o.rig.elevation_deg = elevation_deg;
+  return sim::make_preset(name, o);
+}
+
+// The ideal sensor rounds a noise-free depth to whole mm, and that rounding,
+// undithered, moves the slope by itself: half the Kinect's axial noise dithers it.
+void dithered_ideal(sim::SessionSpec& s) {
+  for (auto& c : s.cameras) {
+    c.sensor = sim::SensorModel::ideal();
+    c.sensor.axial_noise = true;
+    c.sensor.axial_noise_scale = 0.5;
+  }
+}
+
+void gain_budget(double duration, uint64_t seed) {
+  using Tweak = std::function<void(sim::SessionSpec&, HeightfieldOptions&, double&)>;
+  struct Case {
+    const char* name;
+    Tweak tweak;
+    double elevation = 45;
+  };
+  const std::vector<Case> cases = {
+      {"default sensor and rig", [](auto&, auto&, auto&) {}},
+      {"dithered ideal", [](auto& s, auto&, auto&) { dithered_ideal(s); }},
+      {"… cameras synchronised, no jitter, no lost frames",
+       [](auto& s, auto&, auto&) {
+         dithered_ideal(s);
+         for (auto& c : s.cameras) c.phase_s = 0, c.jitter_s = 0, c.drop_prob = 0;
+       }},
+      {"… 6 mm cells", [](auto& s, auto& h, auto&) { dithered_ideal(s), h.cell_m = 0.006; }},
+      {"… 1.5 mm cells", [](auto& s, auto& h, auto&) { dithered_ideal(s), h.cell_m = 0.0015; }},
+      {"… 1 mm cells", [](auto& s, auto& h, auto&) { dithered_ideal(s), h.cell_m = 0.001; }},
+      {"… no hole filling",
+       [](auto& s, auto& h, auto&) { dithered_ideal(s), h.hole_fill_cells = 0; }},
+      {"… no mattress reference",
+       [](auto& s, auto& h, auto&) { dithered_ideal(s), h.mattress_reference = false; }},
+      {"… ROI 3 cm larger on every side",
+       [](auto& s, auto&, auto& grow) { dithered_ideal(s), grow = 0.03; }},
+      {"… steps up to 5 cm drawn",
+       [](auto& s, auto& h, auto&) { dithered_ideal(s), h.max_step_m = 0.05; }},
+      {"… cameras at 60° elevation", [](auto& s, auto&, auto&) { dithered_ideal(s); }, 60},
+      {"… cameras at 75° elevation", [](auto& s, auto&, auto&) { dithered_ideal(s); }, 75},
+      {"default sensor without edge jitter and flying pixels",
+       [](auto& s, auto&, auto&) {
+         for (auto& c : s.cameras) c.sensor.lateral_sigma_px = 0, c.sensor.flying_pixel_prob = 0;
+       }},
+  };
+  std::printf("Gain budget (%.0f s, seed %llu, true rig, hand ROI): slope / residual mL\n\n",
+              duration, static_cast<unsigned long long>(seed));
+  std::printf("| variant | exp06 (250 mL) | exp09 (100 mL) |\n|---|---|---|\n");
+  for (const Case& c : cases) {
+    std::printf("| %s |", c.name);
+    for (const int e : {6, 9}) {
+      const sim::Preset p = preset("paper-table1", e, duration, seed, c.elevation);
+      sim::SessionSpec spec = p.sessions[1].spec;
+      HeightfieldOptions ho;
+      double grow = 0;
+      c.tweak(spec, ho, grow);
+      const Agreement a = run(spec, p, ho, grow);
+      std::printf(" %.4f / %.2f |", a.slope, a.residual_ml);
+      std::fflush(stdout);
+    }
+    std::printf("\n");
+  }
+}
+
+void field_orders(double duration, uint64_t seed) {
+  std::printf(
+      "\nMattress field (%.0f s, seed %llu, true rig, hand ROI): residual mL about the line on "
+      "the truth\n\n",
+      duration, static_cast<unsigned long long>(seed));
+  std::printf(
+      "| session | frame field | order 0 | 1 | 2 | 3 | auto |\n|---|---|---|---|---|---|---|\n");
+  struct Session {
+    const char* label;
+    const char* preset;
+    int experiment;
+  };
+  for (const Session& ss :
+       {Session{"adult", "adult-ventilated", 0}, Session{"infant exp01", "paper-table1", 1},
+        Session{"infant exp10", "paper-table1", 10}})
+    for (const double field : {0.0, 0.3}) {
+      const sim::Preset p = preset(ss.preset, ss.experiment, duration, seed);
+      sim::SessionSpec spec = p.sessions[1].spec;
+      for (auto& c : spec.cameras) c.sensor.frame_field_sigma_mm = field;
+      std::printf("| %s | %.1f mm |", ss.label, field);
+      for (const int order : {0, 1, 2, 3, -1}) {
+        HeightfieldOptions ho;
+        ho.mattress.field_order = order;
+        std::printf(" %.2f |", run(spec, p, ho, 0).residual_ml);
+        std::fflush(stdout);
+      }
+      std::printf("\n");
+    }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  bool gain = false, field = false;
+  double duration = 6;
+  uint64_t seed = 1;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--gain") {
+      gain = true;
+    } else if (a == "--field") {
+      field = true;
+    } else if (a == "--duration" && i + 1 < argc) {
+      duration = std::atof(argv[++i]);
+    } else if (a == "--seed" && i + 1 < argc) {
+      seed = std::strtoull(argv[++i], nullptr, 10);
+    } else {
+      std::fprintf(stderr, "usage: volume_accuracy [--gain] [--field] [--duration S] [--seed N]\n");
+      return 2;
+    }
+  }
+  if (!(duration > 0)) {
+    std::fprintf(stderr, "volume_accuracy: --duration must be positive\n");
+    return 2;
+  }
+  if (!gain && !field) gain = field = true;
+  if (gain) gain_budget(duration, seed);
+  if (field) field_orders(duration, seed);
+  return 0;
+}

@@ -79,11 +79,16 @@ class Progress {
   std::chrono::steady_clock::time_point t0_, last_{};
 };
 
+// --mattress-field as MattressReferenceOptions::field_order; "auto" is `when_auto`.
+int mattress_field_order(const PipelineOptions& a, int when_auto) {
+  return a.mattress_field == "auto" ? when_auto : std::stoi(a.mattress_field);
+}
+
 HeightfieldOptions heightfield_options(const PipelineOptions& a) {
   HeightfieldOptions ho;
   ho.cell_m = a.cell_mm / 1000;
   ho.mattress_reference = !a.no_mattress;
-  ho.mattress.field_order = a.mattress_field == "auto" ? -1 : std::stoi(a.mattress_field);
+  ho.mattress.field_order = mattress_field_order(a, -1);
   return ho;
 }
 
@@ -113,7 +118,7 @@ Curve run_poisson(FrameSource& source, const Rig& rig, const Roi& roi, const Pip
   po.mattress_reference = !a.no_mattress;
   // poisson reconstructs its samples independently (in parallel), with no
   // history to choose a field from: "auto" is the offset and radial term there.
-  po.mattress.field_order = a.mattress_field == "auto" ? 0 : std::stoi(a.mattress_field);
+  po.mattress.field_order = mattress_field_order(a, 0);
   po.points.max_step_m = a.max_step_mm / 1000;
   const PoissonVolume pv(source.cameras(), rig, roi, po);
   std::vector<std::string> names;

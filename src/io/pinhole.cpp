@@ -38,15 +38,13 @@ Eigen::Vector2d project(const Intrinsics& in, const Eigen::Vector3d& p) {
   return {in.fx * x + in.cx, in.fy * y + in.cy};
 }
 
-double correction_r2(const Intrinsics& K, double u, double v) {
-  const double du = (u - K.cx) / std::max(K.cx, K.width - 1 - K.cx),
-               dv = (v - K.cy) / std::max(K.cy, K.height - 1 - K.cy);
-  return 0.5 * (du * du + dv * dv);
-}
-
 Eigen::Vector2d correction_xy(const Intrinsics& K, double u, double v) {
   return {(u - K.cx) / std::max(K.cx, K.width - 1 - K.cx),
           (v - K.cy) / std::max(K.cy, K.height - 1 - K.cy)};
+}
+
+double correction_r2(const Intrinsics& K, double u, double v) {
+  return 0.5 * correction_xy(K, u, v).squaredNorm();
 }
 
 double correction_mm(const DepthCorrection& c, const Intrinsics& K, double u, double v) {

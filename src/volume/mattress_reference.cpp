@@ -63,7 +63,6 @@ MattressFit fit_mattress_reference(const DepthImage& depth, const CameraParamete
 }
 
 int FieldOrderChooser::add(const MattressFit& f) {
-  ++frames_;
   for (int s = 0; s < 4; ++s) {
     const double d = f.roi_shift_mm[s] - f.roi_shift_mm[3];
     d2_[s] += d * d;
@@ -151,35 +150,38 @@ MattressFit detail::fit_mattress_reference(const DepthImage& depth, const Mattre
   A = A.selfadjointView<Eigen::Lower>();
   A(1, 1) += 1e-3 * A(0, 0);
   for (int k = 2; k < kTerms; ++k) A(k, k) *= 1 + 1e-9;
-  // Residual Σ(z − aᵀβ)² = Σz² − 2·bᵀβ + βᵀAβ (the ridge left in: it is tiny).
+  // Each order's solve, and cᵀA⁻¹c for its ROI estimate's variance, from one
+  // factorisation. Residual Σ(z − aᵀβ)² = Σz² − 2·bᵀβ + βᵀAβ (the ridge left
+  // in: it is tiny).
+  const Eigen::Map<const Basis> c(px.focus.data());
   std::array<Basis, 4> beta;
-  double rss_full = 0;
+  std::array<double, 4> leverage{};  // cᵀA⁻¹c, per unit of noise variance
   for (int s = 0; s <= top; ++s) {
     const int m = kOrderTerms[s];
-    const Eigen::MatrixXd As = A.topLeftCorner(m, m);
-    const Eigen::LDLT<Eigen::MatrixXd> ldlt(As);
+    const Eigen::LDLT<Eigen::MatrixXd> ldlt(A.topLeftCorner(m, m));
     if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().array() > 0).all()) {
       if (s == 0) return fit;
       beta[s] = beta[s - 1];  // a ring too small for this order: the order below
-    } else {
-      beta[s] = Basis::Zero();
-      beta[s].head(m) = ldlt.solve(b.head(m));
+      leverage[s] = leverage[s - 1];
+      continue;
     }
-    if (s == top) rss_full = std::max(0.0, zz - 2 * b.dot(beta[s]) + beta[s].dot(A * beta[s]));
+    beta[s] = Basis::Zero();
+    beta[s].head(m) = ldlt.solve(b.head(m));
+    leverage[s] = c.head(m).dot(ldlt.solve(c.head(m)));
   }
-  for (int s = top + 1; s < 4; ++s) beta[s] = beta[top];  // not fitted: the highest that was
+  for (int s = top + 1; s < 4; ++s) {  // not fitted: the highest that was
+    beta[s] = beta[top];
+    leverage[s] = leverage[top];
+  }
+  const double rss_full = std::max(0.0, zz - 2 * b.dot(beta[top]) + beta[top].dot(A * beta[top]));
   const double noise_var = rss_full / std::max(1, n - kOrderTerms[top]);  // m², per pixel
-  const Eigen::Map<const Basis> c(px.focus.data());
   for (int s = 0; s < 4; ++s) {
-    const int m = kOrderTerms[std::min(s, top)];
     DepthCorrection& d = fit.by_order[s];
     d.offset_mm = beta[s][0];
     d.radial_mm = beta[s][1];
     for (int k = 2; k < kTerms; ++k) d.field_mm[k - 2] = beta[s][k];
     fit.roi_shift_mm[s] = c.dot(beta[s]);
-    const Eigen::MatrixXd As = A.topLeftCorner(m, m);
-    const Eigen::VectorXd cs = c.head(m);
-    fit.roi_shift_var_mm2[s] = noise_var * cs.dot(As.ldlt().solve(cs));
+    fit.roi_shift_var_mm2[s] = noise_var * leverage[s];
   }
   // Order 0 reproduces the offset + radial fit exactly as before (its normal
   // equations are the same 2 × 2).

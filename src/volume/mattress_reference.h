@@ -51,7 +51,6 @@ class FieldOrderChooser {
 
  private:
   std::array<double, 4> d2_{}, var_{};
-  int frames_ = 0;
 };
 
 namespace detail {

@@ -112,37 +112,49 @@ AutoRoi find_breathing_roi(FrameSource& source, const Rig& rig, const AutoRoiOpt
   for (double v : global) gg += v * v;
   if (!(gg > 0)) throw Error("automatic ROI: nothing above the mattress in view; pass --roi");
 
-  // Regression of each cell on the overall signal: in-phase motion with a significant t.
-  std::vector<char> moving(cells, 0), joins(cells, 0);
-  for (size_t c = 0; c < cells; ++c) {
-    if (!body[c]) continue;
-    double xs = 0, xx = 0;
+  // t of a signal's regression on a reference (in-phase motion, one-sided).
+  // Band-limited samples are correlated: effective samples, not frames, count;
+  // var(β) = σ²/Σr² · n/n_eff with σ² = resid/n.
+  const double n_eff = std::max(3.0, static_cast<double>(n) / w_high);
+  auto t_on = [&](const std::vector<double>& x, const std::vector<double>& ref) {
+    double xr = 0, xx = 0, rr = 0;
     for (size_t k = 0; k < n; ++k) {
-      xs += band[c][k] * global[k];
-      xx += band[c][k] * band[c][k];
+      xr += x[k] * ref[k];
+      xx += x[k] * x[k];
+      rr += ref[k] * ref[k];
     }
-    const double beta = xs / gg;
-    const double resid = std::max(0.0, xx - beta * xs);
-    // Band-limited samples are correlated: count effective samples, not frames.
-    const double n_eff = std::max(3.0, static_cast<double>(n) / w_high);
-    // var(β) = σ²/ΣS² · n/n_eff with σ² = resid/n: correlation inflates it.
-    const double se = std::sqrt(resid / (gg * n_eff));
-    if (beta > 0 && se > 0 && beta / se > o.min_t) moving[c] = 1;
-    if (beta > 0 && se > 0 && beta / se > std::min(o.grow_t, o.min_t)) joins[c] = 1;
-  }
-  // Largest 4-connected region seeded by moving cells, grown through cells that join.
+    if (!(rr > 0)) return 0.0;
+    const double beta = xr / rr, resid = std::max(0.0, xx - beta * xr);
+    const double se = std::sqrt(resid / (rr * n_eff));
+    return beta > 0 && se > 0 ? beta / se : 0.0;
+  };
+  auto sum_band = [&](const std::vector<size_t>& members) {
+    std::vector<double> s(n, 0.0);
+    for (size_t c : members)
+      for (size_t k = 0; k < n; ++k) s[k] += band[c][k];
+    return s;
+  };
+  // Each cell's evidence of moving with the breathing.
+  std::vector<char> joins(cells, 0);
+  for (size_t c = 0; c < cells; ++c)
+    if (body[c] && t_on(band[c], global) > std::min(o.grow_t, o.min_t)) joins[c] = 1;
+  // Regions: 4-connected cells at t > grow_t. A region counts when its summed
+  // motion has t > min_t (the few cells that pass grow_t by chance, in noise,
+  // are seldom neighbours, and their sum's share of the overall signal lifts
+  // its t by about √(m·n_eff/N) for m of N body cells, under 2 for ten): the
+  // torso is one surface, and a small breath at a low frame rate shows in the
+  // region long before any one cell passes min_t. The largest such region wins.
   std::vector<int> label(cells, -1);
-  int best = -1, best_size = 0;
-  std::vector<size_t> stack;
+  std::vector<size_t> best_members, members, stack;
   for (size_t c = 0; c < cells; ++c) {
-    if (!moving[c] || label[c] >= 0) continue;
-    int size = 0;
+    if (!joins[c] || label[c] >= 0) continue;
+    members.clear();
     stack.assign(1, c);
     label[c] = static_cast<int>(c);
     while (!stack.empty()) {
       const size_t q = stack.back();
       stack.pop_back();
-      ++size;
+      members.push_back(q);
       const int i = static_cast<int>(q % g.nx), j = static_cast<int>(q / g.nx);
       const int ni[4] = {i - 1, i + 1, i, i}, nj[4] = {j, j, j - 1, j + 1};
       for (int k = 0; k < 4; ++k) {
@@ -154,26 +166,47 @@ AutoRoi find_breathing_roi(FrameSource& source, const Rig& rig, const AutoRoiOpt
         }
       }
     }
-    if (size > best_size) {
-      best_size = size;
-      best = static_cast<int>(c);
-    }
+    if (members.size() < 4 || members.size() <= best_members.size()) continue;
+    if (t_on(sum_band(members), global) > o.min_t) best_members = members;
   }
-  if (best_size < 4)
+  if (best_members.empty())
     throw Error("automatic ROI: found no region moving with breathing in the first " +
                 std::to_string(static_cast<int>(times.back() - times.front())) + " s; pass --roi");
   AutoRoi out;
-  out.moving_cells = best_size;
+  out.moving_cells = static_cast<int>(best_members.size());
   out.seconds_used = times.back() - times.front();
-  double x0 = 1e9, x1 = -1e9, y0 = 1e9, y1 = -1e9, top = 0;
-  for (size_t c = 0; c < cells; ++c) {
-    if (label[c] != best) continue;
+  int i0 = g.nx, i1 = -1, j0 = g.ny, j1 = -1;  // the region's box, cell indices (inclusive)
+  for (size_t c : best_members) {
     const int i = static_cast<int>(c % g.nx), j = static_cast<int>(c / g.nx);
-    x0 = std::min(x0, g.x0 + i * g.cell_m);
-    x1 = std::max(x1, g.x0 + (i + 1) * g.cell_m);
-    y0 = std::min(y0, g.y0 + j * g.cell_m);
-    y1 = std::max(y1, g.y0 + (j + 1) * g.cell_m);
+    i0 = std::min(i0, i);
+    i1 = std::max(i1, i);
+    j0 = std::min(j0, j);
+    j1 = std::max(j1, j);
   }
+  // The box grows by strips: a row of body cells along a side of the box
+  // joins when, summed, it moves in phase at t > grow_t. The torso is one
+  // surface, and its weakly moving parts (the ends of a small breath's torso,
+  // the saddle between chest and abdomen) show as a strip long before they
+  // do cell by cell: a strip of m cells has about √m times a cell's t. A
+  // still head or the mattress beyond stops the growth.
+  auto strip_t = [&](int ia, int ib, int ja, int jb) {
+    members.clear();
+    for (int j = ja; j <= jb; ++j)
+      for (int i = ia; i <= ib; ++i)
+        if (body[g.index(i, j)]) members.push_back(g.index(i, j));
+    return members.empty() ? 0.0 : t_on(sum_band(members), global);
+  };
+  const double strip_min_t = std::min(o.grow_t, o.min_t);
+  for (bool grew = true; grew;) {
+    grew = false;
+    if (i0 > 0 && strip_t(i0 - 1, i0 - 1, j0, j1) > strip_min_t) --i0, grew = true;
+    if (i1 + 1 < g.nx && strip_t(i1 + 1, i1 + 1, j0, j1) > strip_min_t) ++i1, grew = true;
+    if (j0 > 0 && strip_t(i0, i1, j0 - 1, j0 - 1) > strip_min_t) --j0, grew = true;
+    if (j1 + 1 < g.ny && strip_t(i0, i1, j1 + 1, j1 + 1) > strip_min_t) ++j1, grew = true;
+  }
+  const double x0 = g.x0 + i0 * g.cell_m, x1 = g.x0 + (i1 + 1) * g.cell_m;
+  const double y0 = g.y0 + j0 * g.cell_m, y1 = g.y0 + (j1 + 1) * g.cell_m;
+  double top = 0;
   // The whole body inside the box is in, up to its highest point.
   for (size_t c = 0; c < cells; ++c) {
     const int i = static_cast<int>(c % g.nx), j = static_cast<int>(c / g.nx);

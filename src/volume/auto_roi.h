@@ -17,9 +17,12 @@ struct AutoRoiOptions {
   double min_height_m = 0.01;  ///< above the mattress: on the body
   double band_low_s = 4.0;     ///< slower than this is drift, not breathing
   double band_high_s = 0.2;    ///< faster than this is noise
-  double min_t = 6.0;          ///< t-statistic of a cell's in-phase motion with the breathing
-  /// A cell next to a moving region joins it at this lower t (hysteresis, as
-  /// Canny's edge linking): the weakly moving ends of a small breath's torso.
+  /// t-statistic a region's summed in-phase motion needs (against the rest
+  /// of the body's breathing) to count as breathing.
+  double min_t = 6.0;
+  /// A cell, or a strip of cells along a side of the region's box, joins at
+  /// this t: the torso is one surface, and its weakly moving parts (the ends
+  /// of a small breath's torso) show summed long before they do cell by cell.
   double grow_t = 3.0;
   double margin_m = 0.03;  ///< added around the moving region
 };
@@ -32,8 +35,9 @@ struct AutoRoi {
 
 /// Reads frames of `source` (up to options.seconds), then returns the box
 /// around the largest connected region that moves in phase with the overall
-/// breathing signal: seeded by cells at t > min_t, grown through neighbours
-/// at t > grow_t. Throws Error when nothing above the mattress moves.
+/// breathing signal: 4-connected cells at t > grow_t whose summed motion has
+/// t > min_t, its box then grown by strips of body cells at t > grow_t.
+/// Throws Error when nothing above the mattress moves.
 AutoRoi find_breathing_roi(FrameSource& source, const Rig& rig, const AutoRoiOptions& options = {});
 
 }  // namespace breathcam

@@ -1,5 +1,8 @@
 #include "volume/auto_roi.h"
 
+#include <string>
+#include <tuple>
+
 #include "sim/presets.h"
 #include "sim/simulation.h"
 #include "test_util.h"
@@ -29,37 +32,49 @@ TEST(AutoRoi, FindsTheBreathingTorsoAndNotTheHead) {
   EXPECT_GT(r.moving_cells, 100);
 }
 
-// The paper's smallest breath (exp14, 10 mL) at its 7 fps: few cells pass the
-// seed threshold there, and the weakly moving ends of the torso join only
-// through the region's growth (grow_t). Before it, nothing was found.
+// The paper's smallest breath (exp14, 10 mL) at its 7 fps, in the demo's three
+// seeds: few cells, or none, pass min_t there, and the torso is found by its
+// summed motion and its box's growth by strips. With a seed cell at min_t and
+// cell-by-cell growth, seed 3 found nothing and seed 2 part of the torso.
 TEST(AutoRoi, FindsASmallBreathAtSevenFps) {
-  sim::PresetOptions o;
-  o.experiments = {14};
-  o.duration_s = 20;
-  o.fps = 7;
-  const sim::Preset p = sim::make_preset("paper-table1", o);
-  const sim::SimulatedSession s(p.sessions[1].spec);
-  auto src = s.frame_source();
-  const AutoRoi r = find_breathing_roi(*src, s.true_rig(p.board));
-  const auto& t = p.sessions[1].spec.scene.phantom;
-  EXPECT_LE(r.roi.min.x(), t.center.x() - t.half_length_m + 0.02);
-  EXPECT_GE(r.roi.max.x(), t.center.x() + t.half_length_m - 0.02);
-  EXPECT_LE(r.roi.min.y(), t.center.y() - t.half_width_m + 0.02);
-  EXPECT_GE(r.roi.max.y(), t.center.y() + t.half_width_m - 0.02);
-  EXPECT_LT(r.roi.max.x(), t.center.x() + t.half_length_m + 0.8 * t.head_radii.x());
+  for (uint64_t seed : {1, 2, 3}) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    sim::PresetOptions o;
+    o.experiments = {14};
+    o.duration_s = 60;  // the demo's sessions (the search reads the first 20 s)
+    o.fps = 7;
+    o.seed = seed;
+    const sim::Preset p = sim::make_preset("paper-table1", o);
+    const sim::SimulatedSession s(p.sessions[1].spec);
+    auto src = s.frame_source();
+    const AutoRoi r = find_breathing_roi(*src, s.true_rig(p.board));
+    const auto& t = p.sessions[1].spec.scene.phantom;
+    EXPECT_LE(r.roi.min.x(), t.center.x() - t.half_length_m + 0.02);
+    EXPECT_GE(r.roi.max.x(), t.center.x() + t.half_length_m - 0.02);
+    EXPECT_LE(r.roi.min.y(), t.center.y() - t.half_width_m + 0.02);
+    EXPECT_GE(r.roi.max.y(), t.center.y() + t.half_width_m - 0.02);
+    EXPECT_LT(r.roi.max.x(), t.center.x() + t.half_length_m + 0.8 * t.head_radii.x());
+  }
 }
 
+// A still patient: nothing is found, at 30 fps and at 7 fps over the whole search.
 TEST(AutoRoi, NothingBreathing) {
-  sim::PresetOptions o;
-  o.experiments = {1};
-  o.duration_s = 3;
-  const sim::Preset p = sim::make_preset("paper-table1", o);
-  sim::SessionSpec still = p.sessions[1].spec;
-  still.ventilator.reset();
-  const sim::SimulatedSession s(still);
-  auto src = s.frame_source();
-  test::expect_error([&] { find_breathing_roi(*src, s.true_rig(p.board)); },
-                     {"automatic ROI", "pass --roi"});
+  for (const auto& [fps, seconds, seed] :
+       {std::tuple{30.0, 3.0, 1}, {7.0, 20.0, 2}, {7.0, 20.0, 3}}) {
+    SCOPED_TRACE(std::to_string(fps) + " fps, seed " + std::to_string(seed));
+    sim::PresetOptions o;
+    o.experiments = {1};
+    o.duration_s = seconds;
+    o.fps = fps;
+    o.seed = seed;
+    const sim::Preset p = sim::make_preset("paper-table1", o);
+    sim::SessionSpec still = p.sessions[1].spec;
+    still.ventilator.reset();
+    const sim::SimulatedSession s(still);
+    auto src = s.frame_source();
+    test::expect_error([&] { find_breathing_roi(*src, s.true_rig(p.board)); },
+                       {"automatic ROI", "pass --roi"});
+  }
 }
 
 }  // namespace

@@ -4,12 +4,14 @@
 // the hand ROI, and prints the slope of the least-squares line from the truth
 // to the curve (1: breaths of the right size) and the rms residual about it.
 //
-//   volume_accuracy [--gain] [--field] [--duration S] [--seed N]
+//   volume_accuracy [--gain] [--field] [--where] [--duration S] [--seed N]
 //
 // --gain: one thing varied at a time on exp06 and exp09 (the gain's error
 // budget); --field: every mattress-field order with and without the
-// simulator's smooth per-frame error (frame_field_sigma_mm 0.3 mm). Neither:
-// both. Each case takes a few seconds a simulated second.
+// simulator's smooth per-frame error (frame_field_sigma_mm 0.3 mm); --where:
+// where along the body the gain is lost, against the torso mesh drawn from
+// above (the head's shadow, the ends' unseen walls). None: all three. Each
+// case takes a few seconds a simulated second.
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -20,6 +22,7 @@
 #include "io/frame_source.h"
 #include "sim/presets.h"
 #include "sim/simulation.h"
+#include "volume/height_grid.h"
 #include "volume/heightfield_volume.h"
 
 using namespace breathcam;
@@ -160,10 +163,77 @@ void field_orders(double duration, uint64_t seed) {
     }
 }
 
+// Where the gain goes: each cell's regression on the truth, measured and as
+// the torso mesh drawn from above onto the same grid (what a camera above
+// every cell would see), summed by part of the torso. Dithered ideal sensor,
+// 1.5 mm cells, with and without the head.
+void where_lost(double duration, uint64_t seed) {
+  std::printf(
+      "\nWhere the gain goes (%.0f s, seed %llu, dithered ideal, 1.5 mm cells, true rig, hand "
+      "ROI): slope measured / of the torso mesh drawn from above; measured minus drawn, by part "
+      "along the body\n\n",
+      duration, static_cast<unsigned long long>(seed));
+  std::printf(
+      "| session | measured / drawn | foot-end fifth | middle | neck-end fifth |\n"
+      "|---|---|---|---|---|\n");
+  for (const bool head : {true, false})
+    for (const int e : {6, 9}) {
+      const sim::Preset p = preset("paper-table1", e, duration, seed);
+      sim::SessionSpec spec = p.sessions[1].spec;
+      dithered_ideal(spec);
+      spec.scene.head = head;
+      const sim::SimulatedSession s(spec);
+      HeightfieldOptions ho;
+      ho.cell_m = 0.0015;
+      HeightfieldVolume hv(s.cameras(), s.true_rig(p.board), sim::hand_roi(spec.scene.phantom), ho);
+      std::vector<std::vector<float>> meas, drawn;
+      std::vector<double> truth;
+      const auto& faces = s.scene().torso()->faces();
+      std::vector<Eigen::Vector3d> v;
+      hv.set_observer([&](const VolumeSample& q, const HeightGrid& g, double) {
+        truth.push_back(s.torso_volume_ml(q.t_s));
+        meas.push_back(g.h);
+        HeightGrid d = g;
+        d.clear();
+        s.torso_vertices(q.t_s, v);
+        for (const auto& f : faces)
+          detail::draw_from_above(v[f[0]].cast<float>(), v[f[1]].cast<float>(),
+                                  v[f[2]].cast<float>(), 1.0f, d);
+        drawn.push_back(d.h);
+      });
+      for (auto src = s.frame_source(); auto f = src->next();) hv.push(*f);
+      hv.finish();
+      const HeightGrid& g = hv.last_grid();
+      const size_t n = truth.size();
+      double mt = 0, vt = 0;
+      for (double x : truth) mt += x / n;
+      for (double x : truth) vt += (x - mt) * (x - mt);
+      const double cell_ml = g.cell_m * g.cell_m * 1e6;
+      auto h = [](float x) { return std::isnan(x) ? 0.0 : static_cast<double>(x); };
+      double sm = 0, sd = 0, part[3] = {0, 0, 0};
+      const auto& ph = spec.scene.phantom;
+      for (size_t c = 0; c < g.h.size(); ++c) {
+        double mm = 0, md = 0, cm = 0, cd = 0;
+        for (size_t k = 0; k < n; ++k) mm += h(meas[k][c]) / n, md += h(drawn[k][c]) / n;
+        for (size_t k = 0; k < n; ++k) {
+          cm += (truth[k] - mt) * (h(meas[k][c]) - mm);
+          cd += (truth[k] - mt) * (h(drawn[k][c]) - md);
+        }
+        const double gm = cm / vt * cell_ml, gd = cd / vt * cell_ml;
+        sm += gm, sd += gd;
+        const double x = (g.x0 + (c % g.nx + 0.5) * g.cell_m - ph.center.x()) / ph.half_length_m;
+        part[x < -0.6 ? 0 : x > 0.6 ? 2 : 1] += gm - gd;
+      }
+      std::printf("| exp%02d%s | %.4f / %.4f | %+.4f | %+.4f | %+.4f |\n", e,
+                  head ? "" : ", no head", sm, sd, part[0], part[1], part[2]);
+      std::fflush(stdout);
+    }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  bool gain = false, field = false;
+  bool gain = false, field = false, where = false;
   double duration = 6;
   uint64_t seed = 1;
   for (int i = 1; i < argc; ++i) {
@@ -172,12 +242,16 @@ int main(int argc, char** argv) {
       gain = true;
     } else if (a == "--field") {
       field = true;
+    } else if (a == "--where") {
+      where = true;
     } else if (a == "--duration" && i + 1 < argc) {
       duration = std::atof(argv[++i]);
     } else if (a == "--seed" && i + 1 < argc) {
       seed = std::strtoull(argv[++i], nullptr, 10);
     } else {
-      std::fprintf(stderr, "usage: volume_accuracy [--gain] [--field] [--duration S] [--seed N]\n");
+      std::fprintf(
+          stderr,
+          "usage: volume_accuracy [--gain] [--field] [--where] [--duration S] [--seed N]\n");
       return 2;
     }
   }
@@ -185,8 +259,9 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "volume_accuracy: --duration must be positive\n");
     return 2;
   }
-  if (!gain && !field) gain = field = true;
+  if (!gain && !field && !where) gain = field = where = true;
   if (gain) gain_budget(duration, seed);
   if (field) field_orders(duration, seed);
+  if (where) where_lost(duration, seed);
   return 0;
 }

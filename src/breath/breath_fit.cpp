@@ -22,18 +22,28 @@ using namespace detail;  // the model's slots and templates
 
 // A sample's residual. Its segment is whichever of (k−1, k, k+1) holds t
 // under the current onsets; k is where it started. Segments 0…m−1 are
-// breaths, m the run's closing segment (the next inspiration's start).
+// breaths, m the run's closing segment (the next inspiration's start). A
+// sample formed from frames at several instants (VolumeSample::taps) is
+// modelled as the same mixture of the model's values.
 struct SampleResidual {
   int k, m;
   double t, v, sigma;
+  std::vector<SampleTap> taps;
   template <typename T>
   bool operator()(const T* prev, const T* cur, const T* next, const T* shape, T* r) const {
-    r[0] = (value(prev, cur, next, shape) - T(v)) / T(sigma);
+    if (taps.empty()) {
+      r[0] = (value(prev, cur, next, shape, T(t)) - T(v)) / T(sigma);
+      return true;
+    }
+    T sum(0);
+    for (const SampleTap& q : taps)
+      sum += T(static_cast<double>(q.weight)) *
+             value(prev, cur, next, shape, T(t + static_cast<double>(q.dt_s)));
+    r[0] = (sum - T(v)) / T(sigma);
     return true;
   }
   template <typename T>
-  T value(const T* prev, const T* cur, const T* next, const T* shape) const {
-    const T tt(t);
+  T value(const T* prev, const T* cur, const T* next, const T* shape, const T& tt) const {
     if (tt < cur[kT0]) {
       if (k == 0) return before_run(cur, tt);
       return breath_value(prev, shape, tt);
@@ -97,11 +107,15 @@ double sum_squares_between(const std::vector<VolumeSample>& curve, const Params&
                            const Shape& shape, int k, int* count) {
   double ss = 0;
   int n = 0;
+  const int m = static_cast<int>(p.size()) - 1;
   const auto [first, end] = samples_within(curve, p[k][kT0], p[k + 1][kT0]);
   for (auto it = first; it != end; ++it) {
     const VolumeSample& s = *it;
     if (s.t_s >= p[k + 1][kT0]) continue;
-    const double d = breath_value(p[k].data(), shape.data(), s.t_s) - s.volume_ml;
+    // The model as the solve evaluates it (taps may reach the neighbours).
+    const SampleResidual r{k, m, s.t_s, s.volume_ml, 1.0, s.taps};
+    double d = 0;
+    r(p[std::max(k - 1, 0)].data(), p[k].data(), p[k + 1].data(), shape.data(), &d);
     ss += d * d;
     ++n;
   }
@@ -123,7 +137,7 @@ bool solve(const std::vector<VolumeSample>& curve, double ta, double tb, double 
   for (const VolumeSample& s : curve) {
     if (s.t_s < ta || s.t_s > tb) continue;
     while (k < m && s.t_s >= p[k + 1][kT0]) ++k;
-    const SampleResidual r{k, m, s.t_s, s.volume_ml, sigma};
+    const SampleResidual r{k, m, s.t_s, s.volume_ml, sigma, s.taps};
     if (k == 0)
       problem.AddResidualBlock(
           new ceres::AutoDiffCostFunction<SampleFirst, 1, kSlots, kSlots, kShapeSlots>(

@@ -8,6 +8,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace breathcam {
@@ -99,10 +100,26 @@ struct Reference {
   double vt_ml = 0, rr_bpm = 0, it_s = 0;
 };
 
+/// One term of a sample's time kernel: the curve's value at t_s + dt_s, with
+/// this weight.
+struct SampleTap {
+  float dt_s = 0;
+  float weight = 0;
+};
+
 /// One sample of a volume-time curve.
 struct VolumeSample {
+  VolumeSample() = default;
+  VolumeSample(double t, double v, std::vector<SampleTap> kernel = {})
+      : t_s(t), volume_ml(v), taps(std::move(kernel)) {}
   double t_s = 0;
   double volume_ml = 0;
+  /// How the sample was formed in time, when not at t_s alone: cameras that
+  /// are not synchronised are each interpolated between two of their frames
+  /// to t_s, so the sample is Σ weight · V(t_s + dt_s) over these taps
+  /// (weights sum to 1), which rounds a breath's corners at a low frame rate.
+  /// The breath fit models the same mixture. Empty: the value at t_s.
+  std::vector<SampleTap> taps;
 };
 
 }  // namespace breathcam

@@ -42,6 +42,22 @@ double parse_cell(const std::string& cell, const std::string& column, const std:
   return v;
 }
 
+// A taps cell: "dt:weight" pairs separated by spaces (empty: none).
+std::vector<SampleTap> parse_taps(const std::string& cell, const std::string& where) {
+  std::vector<SampleTap> taps;
+  std::istringstream in(cell);
+  for (std::string pair; in >> pair;) {
+    const size_t colon = pair.find(':');
+    if (colon == std::string::npos)
+      fail(where, "taps: expected \"dt:weight\" pairs, got \"" + pair + "\"");
+    const double dt = parse_cell(pair.substr(0, colon), "taps dt", where);
+    const double w = parse_cell(pair.substr(colon + 1), "taps weight", where);
+    if (w < 0) fail(where, "taps: negative weight in \"" + pair + "\"");
+    taps.push_back({static_cast<float>(dt), static_cast<float>(w)});
+  }
+  return taps;
+}
+
 }  // namespace
 
 std::vector<VolumeSample> read_volume_csv(const std::string& path) {
@@ -60,9 +76,10 @@ std::vector<VolumeSample> read_volume_csv(const std::string& path) {
     fail(path + ":1",
          "no header: the first line must name the columns (\"t_s,volume_ml\"), got \"" + line +
              "\"");
-  int t_col = -1, v_col = -1;
+  int t_col = -1, v_col = -1, taps_col = -1;
   for (int i = 0; i < static_cast<int>(header.size()); ++i) {
-    for (auto [name, col] : {std::pair{"t_s", &t_col}, std::pair{"volume_ml", &v_col}}) {
+    for (auto [name, col] :
+         {std::pair{"t_s", &t_col}, std::pair{"volume_ml", &v_col}, std::pair{"taps", &taps_col}}) {
       if (header[i] != name) continue;
       if (*col >= 0) fail(path + ":1", std::string("column ") + name + " appears twice");
       *col = i;
@@ -93,7 +110,8 @@ std::vector<VolumeSample> read_volume_csv(const std::string& path) {
           << out.back().t_s << " s";
       fail(where, msg.str());
     }
-    out.push_back({t, v});
+    out.emplace_back(t, v,
+                     taps_col >= 0 ? parse_taps(cells[taps_col], where) : std::vector<SampleTap>{});
   }
   if (in.bad()) fail(path, "read error");
   return out;
@@ -108,11 +126,20 @@ std::vector<VolumeSample> read_volume_curve(const std::string& path) {
 }
 
 void write_volume_csv(const std::string& path, const std::vector<VolumeSample>& samples) {
+  bool taps = false;
+  for (const auto& s : samples) taps |= !s.taps.empty();
   std::ostringstream out;
-  out << "t_s,volume_ml\n";
+  out << (taps ? "t_s,volume_ml,taps\n" : "t_s,volume_ml\n");
   for (const auto& s : samples) {
-    out << std::fixed << std::setprecision(6) << s.t_s << ',' << std::setprecision(4) << s.volume_ml
-        << '\n';
+    out << std::fixed << std::setprecision(6) << s.t_s << ',' << std::setprecision(4)
+        << s.volume_ml;
+    if (taps) {
+      out << ',';
+      for (size_t k = 0; k < s.taps.size(); ++k)
+        out << (k ? " " : "") << std::setprecision(6) << s.taps[k].dt_s << ':'
+            << std::setprecision(4) << s.taps[k].weight;
+    }
+    out << '\n';
   }
   detail::atomic_write(path, out.str());
 }

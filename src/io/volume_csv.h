@@ -8,13 +8,16 @@
 namespace breathcam {
 
 /// Columns are found by name: t_s and volume_ml must both be in the header,
-/// in any order; other columns (e.g. thorax_ml) are ignored. Throws Error
+/// in any order; an optional `taps` column holds each sample's time kernel
+/// (VolumeSample::taps) as space-separated "dt_s:weight" pairs (empty cell:
+/// none); other columns (e.g. thorax_ml) are ignored. Throws Error
 /// naming file:line on a missing header or column, a row whose cell count
 /// differs from the header's, a cell that is not a finite number, or t_s not
 /// strictly increasing. Blank lines are skipped; a header alone gives no samples.
 std::vector<VolumeSample> read_volume_csv(const std::string& path);
 /// read_volume_csv for analysis: also throws Error unless there are at least two samples.
 std::vector<VolumeSample> read_volume_curve(const std::string& path);
+/// Writes the `taps` column only when some sample has taps.
 void write_volume_csv(const std::string& path, const std::vector<VolumeSample>& samples);
 
 }  // namespace breathcam

@@ -18,6 +18,52 @@ std::vector<std::string> camera_names(const std::vector<CameraInfo>& cameras) {
   return names;
 }
 
+// One camera's part of a sample: its frames at ta ≤ t ≤ tb, interpolated at
+// fraction f, with its weight in each cell of the fused grid.
+struct CameraAtT {
+  double ta, tb, f;
+  std::vector<float> w;
+};
+
+// The sample's time kernel (VolumeSample::taps): each camera contributes its
+// two frames' instants, weighted by its share of the sample. A camera's share
+// is its share of the fused weight, cell by cell, weighted by the cell's
+// height above the mattress (the breath moves the body, not the mattress).
+// Empty when every camera has a frame at t.
+std::vector<SampleTap> sample_taps(double t, const std::vector<CameraAtT>& used,
+                                   const HeightGrid& fused) {
+  constexpr double kSame = 1e-6;  // s: a frame at t
+  bool interpolated = false;
+  for (const CameraAtT& u : used)
+    interpolated |= (u.f > 0 && u.f < 1) || std::abs((u.f >= 1 ? u.tb : u.ta) - t) > kSame;
+  if (!interpolated) return {};
+  std::vector<double> share(used.size(), 0.0);
+  double total = 0;
+  for (size_t k = 0; k < fused.h.size(); ++k) {
+    const float W = fused.w[k], h = fused.h[k];
+    if (!(W > 0) || !(h > 0)) continue;
+    for (size_t c = 0; c < used.size(); ++c) share[c] += h * used[c].w[k] / W;
+    total += h;
+  }
+  if (!(total > 0)) return {};
+  std::vector<SampleTap> taps;
+  auto add = [&](double dt, double w) {
+    if (!(w > 1e-6)) return;
+    for (SampleTap& q : taps)
+      if (std::abs(q.dt_s - dt) < kSame) {
+        q.weight += static_cast<float>(w);
+        return;
+      }
+    taps.push_back({static_cast<float>(dt), static_cast<float>(w)});
+  };
+  for (size_t c = 0; c < used.size(); ++c) {
+    const double s = share[c] / total;
+    add(used[c].ta - t, s * (1 - used[c].f));
+    add(used[c].tb - t, s * used[c].f);
+  }
+  return taps;
+}
+
 }  // namespace
 
 double grid_volume_ml(const HeightGrid& g) {
@@ -114,7 +160,11 @@ void HeightfieldVolume::drop_old(double t) {
 VolumeSample HeightfieldVolume::compute(double t) {
   drop_old(t);
   fused_.clear();
-  std::vector<double> wsum(fused_.h.size(), 0.0), hsum(fused_.h.size(), 0.0);
+  const size_t cells = fused_.h.size();
+  std::vector<double> wsum(cells, 0.0), hsum(cells, 0.0);
+  // Each camera's frames around t, its interpolation fraction, and its
+  // weight in every cell (for its share of the sample: the taps below).
+  std::vector<CameraAtT> used;
   for (size_t c = 0; c < streams_.size(); ++c) {
     const Stream& s = streams_[c];
     if (clock_.stopped(static_cast<int>(c)) || s.empty()) continue;
@@ -130,7 +180,8 @@ VolumeSample HeightfieldVolume::compute(double t) {
     if (t > s.back().t) a = b = &s.back();
     if (std::abs(b->t - a->t) > 2 * o_.max_gap_s) continue;
     const double f = b->t > a->t ? std::clamp((t - a->t) / (b->t - a->t), 0.0, 1.0) : 0.0;
-    for (size_t k = 0; k < fused_.h.size(); ++k) {
+    CameraAtT u{a->t, b->t, f, std::vector<float>(cells, 0.0f)};
+    for (size_t k = 0; k < cells; ++k) {
       const bool va = a->grid.w[k] > 0, vb = b->grid.w[k] > 0;
       if (!va && !vb) continue;
       double h, w;
@@ -144,17 +195,20 @@ VolumeSample HeightfieldVolume::compute(double t) {
       }
       hsum[k] += w * h;
       wsum[k] += w;
+      u.w[k] = static_cast<float>(w);
     }
+    used.push_back(std::move(u));
   }
   size_t seen = 0;
-  for (size_t k = 0; k < fused_.h.size(); ++k) {
+  for (size_t k = 0; k < cells; ++k) {
     fused_.h[k] = wsum[k] > 0 ? static_cast<float>(hsum[k] / wsum[k]) : kNaN;
     fused_.w[k] = static_cast<float>(wsum[k]);
     seen += wsum[k] > 0;
   }
-  coverage_ = static_cast<double>(seen) / fused_.h.size();
+  coverage_ = static_cast<double>(seen) / cells;
+  VolumeSample sample{t, 0.0, sample_taps(t, used, fused_)};
   fill_holes(fused_, o_.hole_fill_cells);
-  const VolumeSample sample{t, grid_volume_ml(fused_)};
+  sample.volume_ml = grid_volume_ml(fused_);
   if (observer_) observer_(sample, fused_, coverage_);
   return sample;
 }

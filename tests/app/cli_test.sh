@@ -32,7 +32,8 @@ check calibrate-no-ir 1 "no IR or colour images" -- "$bin" calibrate "$dir/sim/e
 [ ! -e "$dir/rig2.json" ] && echo "ok   no-partial-rig" || { echo "FAIL no-partial-rig"; fail=1; }
 check process-auto-roi-too-short 1 "too few frames" -- "$bin" process "$dir/sim/exp14" --rig "$dir/rig.json" -o "$dir/out"
 check process 0 "volume samples" -- "$bin" process "$dir/sim/exp14" --rig "$dir/rig.json" --roi 0.06,-0.255,-0.02,0.36,-0.045,0.14 -o "$dir/out"
-[ "$(head -1 "$dir/out/volume.csv")" = "t_s,volume_ml" ] && echo "ok   volume-csv" || { echo "FAIL volume-csv"; fail=1; }
+# spec §5 header; the sample time kernel column (docs/volume.md) follows volume_ml
+case "$(head -1 "$dir/out/volume.csv")" in "t_s,volume_ml"|"t_s,volume_ml,taps") true ;; *) false ;; esac && echo "ok   volume-csv" || { echo "FAIL volume-csv"; fail=1; }
 grep -q '"format": "breathcam-report"' "$dir/out/report.json" && grep -q "<svg" "$dir/out/volume.svg" && echo "ok   report-and-plot" || { echo "FAIL report-and-plot"; fail=1; }
 # analyse: a curve on its own (spec §6), here a sine breath every 3 s, 60 s at 30 Hz, with
 # a regional column that the reader ignores; then process's own volume.csv.

@@ -1,5 +1,6 @@
 #include "breath/breath_fit.h"
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <string>
@@ -101,6 +102,41 @@ TEST(BreathFit, SpontaneousExact) {
   for (double fps : {30.0, 7.0})
     expect_exact(sim::BreathingCurve::spontaneous(s, 32, 3), fps, true,
                  "spontaneous " + std::to_string(fps) + " fps");
+}
+
+// Two cameras half a frame apart at 7 fps: each sample is half the first
+// camera's volume at t and half the second's, interpolated linearly between
+// its frames at t ∓ 71 ms (what the volume stage does). That rounds every
+// corner; the fit, told the mixture (VolumeSample::taps), is exact again,
+// and without it Vt comes out low.
+TEST(BreathFit, InterpolatedCamerasExact) {
+  sim::VentilatorSettings v;  // 500 mL, 20 /min, IT 0.9 s, τ 0.4 s
+  const auto c = sim::BreathingCurve::ventilator(v, 32, 0.37);
+  const double fps = 7, lambda = 0.5, dt = 1 / fps;
+  std::vector<VolumeSample> mixed, plain;
+  for (const VolumeSample& s : sample(c, 30, fps, 0, 1)) {
+    const std::vector<SampleTap> taps = {{0.0f, 0.5f},
+                                         {static_cast<float>(-lambda * dt), 0.25f},
+                                         {static_cast<float>((1 - lambda) * dt), 0.25f}};
+    double v_mix = 0;
+    for (const SampleTap& q : taps) v_mix += q.weight * (1000 + c.volume_ml(s.t_s + q.dt_s));
+    mixed.emplace_back(s.t_s, v_mix, taps);
+    plain.emplace_back(s.t_s, v_mix);
+  }
+  const auto g = guesses(c, 1, 29, fps, 7);
+  BreathFitOptions o;
+  o.flow = FlowProfile::Constant;
+  // σ 1 mL: the rounded corners (a few mL) stay within the guard on rms.
+  const auto with = fit_breaths(mixed, g, 1, o), without = fit_breaths(plain, g, 1, o);
+  ASSERT_EQ(with.size(), g.size());
+  double low = 0;
+  for (size_t k = 0; k + 1 < g.size(); ++k) {
+    ASSERT_TRUE(with[k].ok) << "breath " << k;
+    EXPECT_NEAR(with[k].insp_ml, v.vt_ml, 1e-3 * v.vt_ml) << "breath " << k;
+    EXPECT_NEAR(with[k].t_peak_s - with[k].t_start_s, v.it_s, 2e-3) << "breath " << k;
+    if (without[k].ok) low = std::max(low, v.vt_ml - without[k].insp_ml);
+  }
+  EXPECT_GT(low, 0.005 * v.vt_ml);  // the corners rounded, unmodelled
 }
 
 // Off, nothing is fitted.

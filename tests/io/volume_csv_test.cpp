@@ -38,6 +38,29 @@ TEST(VolumeCsv, WriterOutputReadsBack) {
   EXPECT_NEAR(v[2].volume_ml, 999, 1e-9);
 }
 
+// Each sample's time kernel (the cameras' frame instants it was formed
+// from) survives the file; curves without one are written as before.
+TEST(VolumeCsv, TapsReadBack) {
+  TempDir dir;
+  std::vector<VolumeSample> in = {{0.0, 1000.25, {{0.0f, 0.5f}, {-0.0712f, 0.2f}, {0.0716f, 0.3f}}},
+                                  {0.142857, 1001.5},
+                                  {0.285714, 999, {{0.0f, 1.0f}}}};
+  write_volume_csv(dir / "v.csv", in);
+  const auto v = read_volume_curve(dir / "v.csv");
+  ASSERT_EQ(v.size(), 3u);
+  ASSERT_EQ(v[0].taps.size(), 3u);
+  EXPECT_NEAR(v[0].taps[1].dt_s, -0.0712, 1e-6);
+  EXPECT_NEAR(v[0].taps[2].weight, 0.3, 1e-4);
+  EXPECT_TRUE(v[1].taps.empty());
+  ASSERT_EQ(v[2].taps.size(), 1u);
+  write_volume_csv(dir / "plain.csv", {{0.0, 1.0}, {0.1, 2.0}});
+  EXPECT_EQ(test::read_text(dir / "plain.csv").rfind("t_s,volume_ml\n", 0), 0u);
+  write_text(dir / "bad.csv", "t_s,volume_ml,taps\n0,1,0:1\n0.1,2,0.05\n");
+  expect_error([&] { read_volume_csv(dir / "bad.csv"); }, {"bad.csv:3", "dt:weight"});
+  write_text(dir / "neg.csv", "t_s,volume_ml,taps\n0,1,0:-1\n");
+  expect_error([&] { read_volume_csv(dir / "neg.csv"); }, {"neg.csv:2", "negative weight"});
+}
+
 TEST(VolumeCsv, HeaderErrorsNameFileAndLine) {
   TempDir dir;
   expect_error([&] { read_volume_csv(dir / "absent.csv"); }, {"absent.csv", "cannot open"});

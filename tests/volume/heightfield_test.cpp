@@ -130,6 +130,52 @@ TEST(Heightfield, TracksVentilatorBreathing) {
   }
 }
 
+// Cameras that are not synchronised: each sample says how it was formed in
+// time (VolumeSample::taps), and that mixture of the truth's instants matches
+// the sample better than the truth at its own instant (at 7 fps the
+// interpolation between frames rounds the breath's corners).
+TEST(Heightfield, SamplesCarryTheirCamerasInstants) {
+  sim::PresetOptions o;
+  o.experiments = {1};
+  o.duration_s = 9;
+  o.fps = 7;
+  const sim::Preset p = sim::make_preset("paper-table1", o);
+  const sim::SimulatedSession s(p.sessions[1].spec);
+  const Processed r =
+      process(s, s.true_rig(p.board), sim::hand_roi(p.sessions[1].spec.scene.phantom));
+  ASSERT_GT(r.curve.size(), 50u);
+  double plain = 0, mixed = 0, mean_plain = 0, mean_mixed = 0, mean_v = 0;
+  std::vector<double> tp, tm;
+  for (const VolumeSample& q : r.curve) {
+    ASSERT_FALSE(q.taps.empty()) << "t " << q.t_s;
+    double sum = 0, at_zero = 0, truth = 0;
+    for (const SampleTap& k : q.taps) {
+      EXPECT_LE(std::abs(k.dt_s), 1.5 / o.fps) << "t " << q.t_s;
+      EXPECT_GT(k.weight, 0) << "t " << q.t_s;
+      sum += k.weight;
+      if (k.dt_s == 0) at_zero += k.weight;
+      truth += k.weight * s.torso_volume_ml(q.t_s + k.dt_s);
+    }
+    EXPECT_NEAR(sum, 1, 1e-4) << "t " << q.t_s;
+    EXPECT_GT(at_zero, 0.2) << "t " << q.t_s;  // the reference camera's own frame
+    EXPECT_LT(at_zero, 0.8) << "t " << q.t_s;
+    tp.push_back(s.torso_volume_ml(q.t_s));
+    tm.push_back(truth);
+    mean_plain += tp.back() / r.curve.size();
+    mean_mixed += tm.back() / r.curve.size();
+    mean_v += q.volume_ml / r.curve.size();
+  }
+  for (size_t k = 0; k < r.curve.size(); ++k) {
+    const double v = r.curve[k].volume_ml - mean_v;
+    plain += std::pow(v - (tp[k] - mean_plain), 2);
+    mixed += std::pow(v - (tm[k] - mean_mixed), 2);
+  }
+  const double n = static_cast<double>(r.curve.size());
+  std::printf("7 fps, rms about the truth at t: %.2f mL, about the taps' mixture: %.2f mL\n",
+              std::sqrt(plain / n), std::sqrt(mixed / n));
+  EXPECT_LT(mixed, 0.7 * plain);
+}
+
 TEST(Heightfield, LostFramesMakeNoSpike) {
   const sim::Preset p = paper(1, 6.0);
   const sim::SimulatedSession s(p.sessions[1].spec);

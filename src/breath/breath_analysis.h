@@ -41,6 +41,14 @@ struct BreathOptions {
   /// alone when its rhythm is robust and the breaths found at that rate
   /// number at least this share of what it expects over the curve.
   double spectrum_min_breath_share = 0.75;
+  /// …or, however few breaths are found, when the rhythm is robust and this
+  /// unlikely from noise (its false-alarm chance), with no sign of a
+  /// fundamental below it (f/2, f/3: a false-alarm chance of at least
+  /// spectrum_alone_subharmonic there). Below about one σ a sample the
+  /// detection misses breaths that the whole curve's spectrum still shows
+  /// beyond doubt; a harmonic taken for the rate would show its fundamental.
+  double spectrum_alone_false_alarm = 1e-6;
+  double spectrum_alone_subharmonic = 1e-2;
   /// Clear breaths whose count differs from a robust rhythm's by more than
   /// this share, with no pause among them, are not trusted either (split by
   /// drift or merged).

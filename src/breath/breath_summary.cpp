@@ -84,7 +84,10 @@ void summarise(BreathSummary& r, const std::vector<double>& swing, double smooth
     // The rhythm alone, when it is unambiguous and the breaths found with it
     // come near its count (a harmonic taken for the rate leaves far fewer).
     const double n_expected = (t_last - t_first) * (spectral ? *spectral : 0) / 60;
-    if (spectral && r.spectral.robust && n >= o.spectrum_min_breath_share * n_expected) {
+    const bool beyond_doubt = r.spectral.false_alarm <= o.spectrum_alone_false_alarm &&
+                              r.spectral.subharmonic_false_alarm >= o.spectrum_alone_subharmonic;
+    if (spectral && r.spectral.robust &&
+        (n >= o.spectrum_min_breath_share * n_expected || beyond_doubt)) {
       r.rr_bpm = *spectral;
       r.rr_source = "spectrum";
       if (contradicted) {

@@ -188,6 +188,16 @@ RateEstimate estimate_rate(const std::vector<VolumeSample>& curve, const RateOpt
     kp = ks;
     break;
   }
+  // Any sign of a fundamental below the rate, however weak: a peak out of
+  // the power around it (the white floor alone would take a slow drift's
+  // power there for one).
+  for (int k : {2, 3}) {
+    const int c = static_cast<int>(std::lround(static_cast<double>(kp) / k));
+    for (int j = std::max(c - half_width, k_lo + 1); j <= std::min(c + half_width, k_hi - 1); ++j)
+      if (local_max(j))
+        r.subharmonic_false_alarm =
+            std::min(r.subharmonic_false_alarm, harmonic_false_alarm(j, noise_power));
+  }
   // The rate: the centroid of the peak's power above the white floor, within
   // ±25 % of it. Over a recording whose breath periods vary it is the mean
   // instantaneous rate, which is what counting breaths measures (eq. 4); on a

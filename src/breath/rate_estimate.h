@@ -45,6 +45,10 @@ struct RateEstimate {
   /// white floor and the median power around it (as noise of any colour
   /// would have there): enough to report the rate from the spectrum alone.
   bool robust = false;
+  /// The strongest sign of a fundamental below the rate: the lowest false
+  /// alarm (against the power around it) of a local peak near f/2 or f/3; 1
+  /// when there is none.
+  double subharmonic_false_alarm = 1;
   bool searched = false;   ///< the curve was long and fine enough to search the band
   double transient_s = 0;  ///< seconds of the curve gated out as movement
   std::string note;        ///< why there is no rate, or the sub-harmonic chosen

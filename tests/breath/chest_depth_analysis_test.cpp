@@ -88,5 +88,33 @@ TEST(ChestDepthAnalysis, RateAtThreeMetres) {
   check_distance(3.0);
 }
 
+// Below one σ a sample the detection misses breaths that the whole curve's
+// spectrum still shows beyond doubt (false-alarm chance ≤ 10⁻⁶, no
+// fundamental below it): the rate then comes from the spectrum alone, where
+// requiring the breath count's confirmation gives nothing. 3 m, 10 /min, ten
+// noise draws not used elsewhere; every rate given is right.
+TEST(ChestDepthAnalysis, ARhythmBeyondDoubtGivesTheRateAlone) {
+  int with = 0, without = 0, spectrum = 0;
+  for (uint64_t seed = 6000; seed < 6010; ++seed) {
+    sim::ChestDepthOptions o;
+    o.distance_m = 3;
+    o.rr_bpm = 10;
+    o.seed = seed;
+    const sim::ChestDepthCurve r = sim::chest_depth_curve(o);
+    const double truth = true_rate(r);
+    BreathOptions strict;
+    strict.spectrum_alone_false_alarm = 0;  // the breath count must confirm
+    const BreathSummary a = analyse_breaths(r.curve), b = analyse_breaths(r.curve, strict);
+    for (const BreathSummary* s : {&a, &b})
+      if (s->rr_bpm) EXPECT_NEAR(*s->rr_bpm, truth, 1.0) << "seed " << seed;
+    with += a.rr_bpm.has_value();
+    without += b.rr_bpm.has_value();
+    spectrum += a.rr_source == "spectrum";
+  }
+  std::printf("3 m, 10 /min: %d of 10 rates (%d from the spectrum), %d with the count required\n",
+              with, spectrum, without);
+  EXPECT_GT(with, without);
+}
+
 }  // namespace
 }  // namespace breathcam

@@ -112,20 +112,18 @@ AutoRoi find_breathing_roi(FrameSource& source, const Rig& rig, const AutoRoiOpt
   for (double v : global) gg += v * v;
   if (!(gg > 0)) throw Error("automatic ROI: nothing above the mattress in view; pass --roi");
 
-  // t of a signal's regression on a reference (in-phase motion, one-sided).
-  // Band-limited samples are correlated: effective samples, not frames, count;
-  // var(β) = σ²/Σr² · n/n_eff with σ² = resid/n.
+  // t of a signal's regression on the overall signal (in-phase motion,
+  // one-sided). Band-limited samples are correlated: effective samples, not
+  // frames, count; var(β) = σ²/Σg² · n/n_eff with σ² = resid/n.
   const double n_eff = std::max(3.0, static_cast<double>(n) / w_high);
-  auto t_on = [&](const std::vector<double>& x, const std::vector<double>& ref) {
-    double xr = 0, xx = 0, rr = 0;
+  auto t_on_global = [&](const std::vector<double>& x) {
+    double xg = 0, xx = 0;
     for (size_t k = 0; k < n; ++k) {
-      xr += x[k] * ref[k];
+      xg += x[k] * global[k];
       xx += x[k] * x[k];
-      rr += ref[k] * ref[k];
     }
-    if (!(rr > 0)) return 0.0;
-    const double beta = xr / rr, resid = std::max(0.0, xx - beta * xr);
-    const double se = std::sqrt(resid / (rr * n_eff));
+    const double beta = xg / gg, resid = std::max(0.0, xx - beta * xg);
+    const double se = std::sqrt(resid / (gg * n_eff));
     return beta > 0 && se > 0 ? beta / se : 0.0;
   };
   auto sum_band = [&](const std::vector<size_t>& members) {
@@ -135,9 +133,10 @@ AutoRoi find_breathing_roi(FrameSource& source, const Rig& rig, const AutoRoiOpt
     return s;
   };
   // Each cell's evidence of moving with the breathing.
+  const double join_t = std::min(o.grow_t, o.min_t);
   std::vector<char> joins(cells, 0);
   for (size_t c = 0; c < cells; ++c)
-    if (body[c] && t_on(band[c], global) > std::min(o.grow_t, o.min_t)) joins[c] = 1;
+    if (body[c] && t_on_global(band[c]) > join_t) joins[c] = 1;
   // Regions: 4-connected cells at t > grow_t. A region counts when its summed
   // motion has t > min_t (the few cells that pass grow_t by chance, in noise,
   // are seldom neighbours, and their sum's share of the overall signal lifts
@@ -167,7 +166,7 @@ AutoRoi find_breathing_roi(FrameSource& source, const Rig& rig, const AutoRoiOpt
       }
     }
     if (members.size() < 4 || members.size() <= best_members.size()) continue;
-    if (t_on(sum_band(members), global) > o.min_t) best_members = members;
+    if (t_on_global(sum_band(members)) > o.min_t) best_members = members;
   }
   if (best_members.empty())
     throw Error("automatic ROI: found no region moving with breathing in the first " +
@@ -194,15 +193,14 @@ AutoRoi find_breathing_roi(FrameSource& source, const Rig& rig, const AutoRoiOpt
     for (int j = ja; j <= jb; ++j)
       for (int i = ia; i <= ib; ++i)
         if (body[g.index(i, j)]) members.push_back(g.index(i, j));
-    return members.empty() ? 0.0 : t_on(sum_band(members), global);
+    return members.empty() ? 0.0 : t_on_global(sum_band(members));
   };
-  const double strip_min_t = std::min(o.grow_t, o.min_t);
   for (bool grew = true; grew;) {
     grew = false;
-    if (i0 > 0 && strip_t(i0 - 1, i0 - 1, j0, j1) > strip_min_t) --i0, grew = true;
-    if (i1 + 1 < g.nx && strip_t(i1 + 1, i1 + 1, j0, j1) > strip_min_t) ++i1, grew = true;
-    if (j0 > 0 && strip_t(i0, i1, j0 - 1, j0 - 1) > strip_min_t) --j0, grew = true;
-    if (j1 + 1 < g.ny && strip_t(i0, i1, j1 + 1, j1 + 1) > strip_min_t) ++j1, grew = true;
+    if (i0 > 0 && strip_t(i0 - 1, i0 - 1, j0, j1) > join_t) --i0, grew = true;
+    if (i1 + 1 < g.nx && strip_t(i1 + 1, i1 + 1, j0, j1) > join_t) ++i1, grew = true;
+    if (j0 > 0 && strip_t(i0, i1, j0 - 1, j0 - 1) > join_t) --j0, grew = true;
+    if (j1 + 1 < g.ny && strip_t(i0, i1, j1 + 1, j1 + 1) > join_t) ++j1, grew = true;
   }
   const double x0 = g.x0 + i0 * g.cell_m, x1 = g.x0 + (i1 + 1) * g.cell_m;
   const double y0 = g.y0 + j0 * g.cell_m, y1 = g.y0 + (j1 + 1) * g.cell_m;

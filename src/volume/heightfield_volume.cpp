@@ -18,11 +18,28 @@ std::vector<std::string> camera_names(const std::vector<CameraInfo>& cameras) {
   return names;
 }
 
-// One camera's part of a sample: its frames at ta ≤ t ≤ tb, interpolated at
-// fraction f, with its weight in each cell of the fused grid.
+// One camera's grids a (at ta) and b (at tb) around t, interpolated at
+// fraction f: cell k's height and weight, false where neither frame saw it.
+// Seen in one of the two frames only: that one, at half weight.
+bool interpolate_cell(const HeightGrid& a, const HeightGrid& b, double f, size_t k, double& h,
+                      double& w) {
+  const bool va = a.w[k] > 0, vb = b.w[k] > 0;
+  if (!va && !vb) return false;
+  if (va && vb) {
+    h = (1 - f) * a.h[k] + f * b.h[k];
+    w = std::min(a.w[k], b.w[k]);
+  } else {
+    h = va ? a.h[k] : b.h[k];
+    w = 0.5 * (va ? a.w[k] : b.w[k]);
+  }
+  return true;
+}
+
+// One camera's part of a sample: its frames' grids and instants around t.
 struct CameraAtT {
+  const HeightGrid* a;
+  const HeightGrid* b;
   double ta, tb, f;
-  std::vector<float> w;
 };
 
 // The sample's time kernel (VolumeSample::taps): each camera contributes its
@@ -42,7 +59,10 @@ std::vector<SampleTap> sample_taps(double t, const std::vector<CameraAtT>& used,
   for (size_t k = 0; k < fused.h.size(); ++k) {
     const float W = fused.w[k], h = fused.h[k];
     if (!(W > 0) || !(h > 0)) continue;
-    for (size_t c = 0; c < used.size(); ++c) share[c] += h * used[c].w[k] / W;
+    for (size_t c = 0; c < used.size(); ++c) {
+      double hc, wc;
+      if (interpolate_cell(*used[c].a, *used[c].b, used[c].f, k, hc, wc)) share[c] += h * wc / W;
+    }
     total += h;
   }
   if (!(total > 0)) return {};
@@ -162,8 +182,8 @@ VolumeSample HeightfieldVolume::compute(double t) {
   fused_.clear();
   const size_t cells = fused_.h.size();
   std::vector<double> wsum(cells, 0.0), hsum(cells, 0.0);
-  // Each camera's frames around t, its interpolation fraction, and its
-  // weight in every cell (for its share of the sample: the taps below).
+  // Each camera's frames around t and its interpolation fraction (for its
+  // share of the sample: the taps below).
   std::vector<CameraAtT> used;
   for (size_t c = 0; c < streams_.size(); ++c) {
     const Stream& s = streams_[c];
@@ -180,24 +200,13 @@ VolumeSample HeightfieldVolume::compute(double t) {
     if (t > s.back().t) a = b = &s.back();
     if (std::abs(b->t - a->t) > 2 * o_.max_gap_s) continue;
     const double f = b->t > a->t ? std::clamp((t - a->t) / (b->t - a->t), 0.0, 1.0) : 0.0;
-    CameraAtT u{a->t, b->t, f, std::vector<float>(cells, 0.0f)};
     for (size_t k = 0; k < cells; ++k) {
-      const bool va = a->grid.w[k] > 0, vb = b->grid.w[k] > 0;
-      if (!va && !vb) continue;
       double h, w;
-      if (va && vb) {
-        h = (1 - f) * a->grid.h[k] + f * b->grid.h[k];
-        w = std::min(a->grid.w[k], b->grid.w[k]);
-      } else {
-        // Seen in one of the two frames only: that one, at half weight.
-        h = va ? a->grid.h[k] : b->grid.h[k];
-        w = 0.5 * (va ? a->grid.w[k] : b->grid.w[k]);
-      }
+      if (!interpolate_cell(a->grid, b->grid, f, k, h, w)) continue;
       hsum[k] += w * h;
       wsum[k] += w;
-      u.w[k] = static_cast<float>(w);
     }
-    used.push_back(std::move(u));
+    used.push_back({&a->grid, &b->grid, a->t, b->t, f});
   }
   size_t seen = 0;
   for (size_t k = 0; k < cells; ++k) {

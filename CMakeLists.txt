@@ -31,6 +31,7 @@ find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(Open3D REQUIRED)
 find_package(OpenMP REQUIRED)
+find_package(Ceres REQUIRED)
 
 # One library per pipeline stage; each exposes a namespaced alias breathcam::<stage>.
 add_subdirectory(src/io)

@@ -60,21 +60,31 @@ int main(int argc, char** argv) {
     az.distance_m = 1.2;
     az.fps = {30, 15};
     cases.push_back({"Azure NFOV 640×576, 45°, 1.2 m, 30/15 fps", az});
+    // A camera low at the side (a rail or monitor arm) and one steeper, with a small 5 × 4 board.
+    sim::RigSpec low = az;
+    low.elevations_deg = {35, 60};
+    low.distances_m = {1.2, 1.0};
+    Board small = sim::default_board();
+    small.squares_x = 5;
+    small.squares_y = 4;
+    cases.push_back({"Azure NFOV 640×576, 35° at 1.2 m and 60° at 1.0 m, 5×4 board", low, small});
   }
-  const CalibrationMethod methods[] = {CalibrationMethod::Combined, CalibrationMethod::Depth,
-                                       CalibrationMethod::Pnp};
+  const CalibrationMethod methods[] = {CalibrationMethod::Pattern, CalibrationMethod::Combined,
+                                       CalibrationMethod::Depth, CalibrationMethod::Pnp};
+  constexpr int kMethods = 4;
   std::printf(
       "| rig | method | rotation error, worst (°) | centre error, worst (mm) | residual_mm, mean | "
       "overlap RMS, drift off, worst (mm) | same through the true rig (mm) | overlap RMS, drift "
-      "on, worst (mm) |\n");
-  std::printf("|---|---|---|---|---|---|---|---|\n");
+      "on, worst (mm) | 95 %% bounds hold (rotation, centre) |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|\n");
   struct Stats {
     double rot = 0, centre = 0, residual = 0, overlap = 0, overlap_still = 0, floor = 0;
     int n = 0;
+    int rot_bracketed = 0, centre_bracketed = 0;  // pattern: the printed 95 % bounds hold
     std::string failure;
   };
   for (const RigCase& rc : cases) {
-    Stats stats[3];
+    Stats stats[kMethods];
     for (int seed = 1; seed <= seeds; ++seed) {
       sim::PresetOptions o;
       o.seed = static_cast<uint64_t>(seed);
@@ -103,7 +113,7 @@ int main(int argc, char** argv) {
       std::vector<DepthAverager> avg_steady(scene.cameras().size());
       for (auto src = steady_scene.frame_source(); auto f = src->next();)
         avg_steady[f->camera].add(f->depth);
-      for (int k = 0; k < 3; ++k) {
+      for (int k = 0; k < kMethods; ++k) {
         Stats& st = stats[k];
         if (!st.failure.empty()) continue;
         CalibrationOptions co;
@@ -120,10 +130,13 @@ int main(int argc, char** argv) {
         for (size_t c = 0; c < names.size(); ++c) {
           const auto& truth = calib.spec().cameras[c].world_to_camera;
           const auto& est = res.rig.cameras.at(names[c].name).world_to_camera;
-          st.rot = std::max(st.rot, rotation_error_deg(est, truth));
-          st.centre =
-              std::max(st.centre,
-                       (truth.inverse().translation() - est.inverse().translation()).norm() * 1000);
+          const double rot = rotation_error_deg(est, truth);
+          const double centre =
+              (truth.inverse().translation() - est.inverse().translation()).norm() * 1000;
+          st.rot = std::max(st.rot, rot);
+          st.centre = std::max(st.centre, centre);
+          st.rot_bracketed += rot <= res.cameras[c].rotation_bound_deg;
+          st.centre_bracketed += centre <= res.cameras[c].centre_bound_mm;
           st.residual += res.cameras[c].residual_mm;
           ++st.n;
         }
@@ -141,13 +154,18 @@ int main(int argc, char** argv) {
         st.floor = std::max(st.floor, ovt.rms_mm);
       }
     }
-    for (int k = 0; k < 3; ++k) {
+    for (int k = 0; k < kMethods; ++k) {
       const Stats& st = stats[k];
       if (!st.failure.empty())
-        std::printf("| %s | %s | %s | | | | | |\n", rc.name, to_string(methods[k]),
+        std::printf("| %s | %s | %s | | | | | | |\n", rc.name, to_string(methods[k]),
                     st.failure.c_str());
+      else if (methods[k] == CalibrationMethod::Pattern)
+        std::printf("| %s | %s | %.3f | %.2f | %.2f | %.2f | %.2f | %.2f | %d/%d, %d/%d |\n",
+                    rc.name, to_string(methods[k]), st.rot, st.centre, st.residual / st.n,
+                    st.overlap_still, st.floor, st.overlap, st.rot_bracketed, st.n,
+                    st.centre_bracketed, st.n);
       else
-        std::printf("| %s | %s | %.3f | %.2f | %.2f | %.2f | %.2f | %.2f |\n", rc.name,
+        std::printf("| %s | %s | %.3f | %.2f | %.2f | %.2f | %.2f | %.2f | |\n", rc.name,
                     to_string(methods[k]), st.rot, st.centre, st.residual / st.n, st.overlap_still,
                     st.floor, st.overlap);
     }

@@ -16,6 +16,7 @@ breathcam_test(io_tests
   LIBS breathcam::io opencv_core opencv_imgcodecs opencv_calib3d)
 breathcam_test(calib_tests
   SOURCES calib/board_geometry_test.cpp calib/rigid_fit_test.cpp calib/calibrate_test.cpp
+          calib/board_alignment_test.cpp calib/board_pattern_test.cpp
   LIBS breathcam::calib breathcam::sim)
 # Open3D is not built with sanitizers; its reader is checked in the plain build only.
 if(NOT BREATHCAM_SANITIZE)

@@ -21,7 +21,7 @@ struct CalibrateArgs {
   std::string session;
   std::string board;
   std::string out;
-  std::string method = "combined";
+  std::string method = "pattern";
   int min_corners = 8;
   int max_frames = 0;
   double depth_offset_sigma_mm = 2.0;
@@ -60,6 +60,16 @@ void run(const CalibrateArgs& a) {
                 c.corners, c.residual_mm, c.plane_rms_mm, c.depth_offset_mm, c.height_m,
                 c.distance_m, c.view_angle_deg);
   }
+  if (o.method == CalibrationMethod::Pattern) {
+    // The pattern fit, and how far each pose can be trusted.
+    // The bounds hold at 95 % confidence (a jackknife over the board's quarters).
+    std::printf("%-6s %15s %13s %10s %12s %10s %9s\n", "camera", "rotation_±deg", "centre_±mm",
+                "pixels", "residual_gl", "contrast", "blur_px");
+    for (const CameraCalibration& c : r.cameras)
+      std::printf("%-6s %15.3f %13.2f %10d %12.2f %10.1f %9.2f\n", c.name.c_str(),
+                  c.rotation_bound_deg, c.centre_bound_mm, c.pattern_pixels, c.pattern_rms,
+                  c.pattern_contrast, c.blur_px);
+  }
   // How well the calibrated cameras agree on the mattress and board.
   for (size_t i = 0; i < r.cameras.size(); ++i)
     for (size_t j = i + 1; j < r.cameras.size(); ++j) {
@@ -92,10 +102,11 @@ void add_calibrate_command(CLI::App& app) {
       ->required();
   cmd->add_option(
          "--method", args->method,
-         "combined: image corners on the depth-fitted board plane (default); depth: the paper's "
-         "depth-lifted corners; pnp: image only")
+         "pattern: the printed board fitted to the IR image over all its pixels (default); "
+         "combined: image corners on the depth-fitted board plane; depth: the paper's "
+         "depth-lifted corners; pnp: image corners only")
       ->capture_default_str()
-      ->check(CLI::IsMember({"combined", "depth", "pnp"}));
+      ->check(CLI::IsMember({"pattern", "combined", "depth", "pnp"}));
   cmd->add_option("--min-corners", args->min_corners, "Board corners a camera must see")
       ->capture_default_str()
       ->check(CLI::Range(4, 1000));

@@ -2,5 +2,4 @@ add_library(breathcam_breath breath_analysis.cpp breath_detection.cpp breath_fit
                              rate_estimate.cpp sample_noise.cpp)
 add_library(breathcam::breath ALIAS breathcam_breath)
 target_include_directories(breathcam_breath PUBLIC ${PROJECT_SOURCE_DIR}/src)
-find_package(Ceres REQUIRED)
 target_link_libraries(breathcam_breath PUBLIC breathcam::io Eigen3::Eigen PRIVATE Ceres::ceres)

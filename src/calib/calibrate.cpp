@@ -34,6 +34,34 @@ struct Accumulator {
   int frames = 0, frames_with_image = 0, frames_used = 0, markers_max = 0, rejected = 0;
   std::map<int, std::pair<Eigen::Vector2d, int>> corners;  // id → (sum, count)
   DepthAverager depth;
+  std::vector<double> image_sum;   // IR (or grey) summed over the frames with an image
+  std::vector<uint8_t> saturated;  // some frame reached the top code there
+  int image_width = 0, image_height = 0;
+
+  void add_image(const GreyImage& g) {
+    if (image_sum.empty()) {
+      image_width = g.width;
+      image_height = g.height;
+      image_sum.assign(g.values.size(), 0.0);
+      saturated.assign(g.values.size(), 0);
+    }
+    if (g.width != image_width || g.height != image_height) return;  // counted, not averaged
+    const uint16_t top = static_cast<uint16_t>((1u << std::clamp(g.bits, 1, 16)) - 1);
+    for (size_t i = 0; i < g.values.size(); ++i) {
+      image_sum[i] += g.values[i];
+      if (g.values[i] >= top) saturated[i] = 1;
+    }
+  }
+  MeanImage mean_image() const {
+    MeanImage m;
+    m.width = image_width;
+    m.height = image_height;
+    m.values.resize(image_sum.size());
+    for (size_t i = 0; i < image_sum.size(); ++i)
+      m.values[i] = static_cast<float>(image_sum[i] / std::max(1, frames_with_image));
+    m.saturated = saturated;
+    return m;
+  }
 };
 
 GreyImage grey_of(const Frame& f) {
@@ -170,6 +198,24 @@ CameraCalibration calibrate_camera(const CameraInfo& info, const Accumulator& ac
     board_to_cam.translation()[r] = tvec.at<double>(r);
   }
   const Eigen::Isometry3d pnp_pose = board_to_cam * world_to_board();
+  // The image pose: PnP on the corners, or the whole pattern fitted from there.
+  Eigen::Isometry3d image_pose = pnp_pose;
+  BoardAlignment alignment;
+  if (o.method == CalibrationMethod::Pattern) {
+    const MeanImage image = acc.mean_image();
+    if (image.width != K.width || image.height != K.height)
+      throw Error(cam + ": IR image is " + std::to_string(image.width) + "×" +
+                  std::to_string(image.height) + " but the camera's intrinsics are " +
+                  std::to_string(K.width) + "×" + std::to_string(K.height) +
+                  "; the pattern fit needs the image the intrinsics describe (or --method "
+                  "combined)");
+    try {
+      alignment = align_board(image, K, board, pnp_pose, o.alignment);
+    } catch (const Error& e) {
+      throw Error(cam + ": " + e.what());
+    }
+    image_pose = alignment.world_to_camera;
+  }
 
   // Board plane from depth: pixels inside the printed squares (inset), averaged over frames.
   const double W = board.squares_x * board.square_length_m,
@@ -179,7 +225,7 @@ CameraCalibration calibrate_camera(const CameraInfo& info, const Accumulator& ac
   for (const Eigen::Vector3d& c :
        {Eigen::Vector3d(in, -in, 0), Eigen::Vector3d(W - in, -in, 0),
         Eigen::Vector3d(W - in, -(Hb - in), 0), Eigen::Vector3d(in, -(Hb - in), 0)})
-    poly.push_back(project(K, pnp_pose * c));
+    poly.push_back(project(K, image_pose * c));
   std::vector<Eigen::Vector3d> plane_pts;
   double umin = 1e9, umax = -1e9, vmin = 1e9, vmax = -1e9;
   for (const auto& p : poly) {
@@ -219,12 +265,12 @@ CameraCalibration calibrate_camera(const CameraInfo& info, const Accumulator& ac
     }
   } else {
     // Rays through the image corners meet the board plane: from depth
-    // (combined) or from the PnP pose (pnp).
+    // (combined) or from the image pose (pnp, pattern).
     Eigen::Vector3d n = plane.n;
     double d = plane.d;
-    if (o.method == CalibrationMethod::Pnp) {
-      n = pnp_pose.linear() * Eigen::Vector3d::UnitZ();
-      d = n.dot(pnp_pose.translation());
+    if (o.method == CalibrationMethod::Pnp || o.method == CalibrationMethod::Pattern) {
+      n = image_pose.linear() * Eigen::Vector3d::UnitZ();
+      d = n.dot(image_pose.translation());
     }
     for (size_t k = 0; k < ids.size(); ++k) {
       const Eigen::Vector3d r = unproject(K, px[k].x(), px[k].y());
@@ -261,9 +307,13 @@ CameraCalibration calibrate_camera(const CameraInfo& info, const Accumulator& ac
   // The board must measure its own size: by depth (combined, depth) or by PnP's plane against
   // depth.
   if (scale_check == 0) scale_check = fit.scale;
-  if (o.method == CalibrationMethod::Pnp && plane.points > 0) {
-    const Eigen::Vector3d n = pnp_pose.linear() * Eigen::Vector3d::UnitZ();
-    scale_check = std::abs(plane.d) / std::abs(n.dot(pnp_pose.translation()));
+  const bool image_only =
+      o.method == CalibrationMethod::Pnp || o.method == CalibrationMethod::Pattern;
+  if (image_only && plane.points > 0) {
+    const Eigen::Vector3d n = image_pose.linear() * Eigen::Vector3d::UnitZ();
+    const double d_image = std::abs(n.dot(image_pose.translation()));
+    scale_check = std::abs(plane.d) / d_image;
+    depth_offset_mm = (std::abs(plane.d) - d_image) * 1000;
   }
   if (std::abs(scale_check - 1) > o.max_scale_error) {
     std::ostringstream msg;
@@ -279,7 +329,7 @@ CameraCalibration calibrate_camera(const CameraInfo& info, const Accumulator& ac
   CameraCalibration out;
   out.name = cam;
   out.parameters.intrinsics = K;
-  out.parameters.world_to_camera = o.method == CalibrationMethod::Pnp ? pnp_pose : fit.transform;
+  out.parameters.world_to_camera = image_only ? image_pose : fit.transform;
   // Spec §4: RMS distance between the measured corners and the board's known corners, after the
   // fit.
   double sum = 0;
@@ -300,22 +350,32 @@ CameraCalibration calibrate_camera(const CameraInfo& info, const Accumulator& ac
   out.height_m = centre.z();
   out.distance_m = (centre - board_center_world(board)).norm();
   out.view_angle_deg = std::asin(std::clamp(-axis.z(), -1.0, 1.0)) * 180 / kPi;
+  if (o.method == CalibrationMethod::Pattern) {
+    out.pattern_rms = alignment.rms;
+    out.pattern_contrast = alignment.contrast;
+    out.blur_px = alignment.blur_sigma_px;
+    out.pattern_pixels = alignment.pixels;
+    out.rotation_bound_deg = alignment.rotation_bound_rad * 180 / kPi;
+    out.centre_bound_mm = alignment.centre_bound_m * 1000;
+  }
   return out;
 }
 
 }  // namespace
 
 CalibrationMethod parse_calibration_method(const std::string& name) {
+  if (name == "pattern") return CalibrationMethod::Pattern;
   if (name == "combined") return CalibrationMethod::Combined;
   if (name == "depth") return CalibrationMethod::Depth;
   if (name == "pnp") return CalibrationMethod::Pnp;
-  throw Error("calibration method \"" + name + "\": choose combined, depth or pnp");
+  throw Error("calibration method \"" + name + "\": choose pattern, combined, depth or pnp");
 }
 
 const char* to_string(CalibrationMethod m) {
-  return m == CalibrationMethod::Combined ? "combined"
-         : m == CalibrationMethod::Depth  ? "depth"
-                                          : "pnp";
+  return m == CalibrationMethod::Pattern    ? "pattern"
+         : m == CalibrationMethod::Combined ? "combined"
+         : m == CalibrationMethod::Depth    ? "depth"
+                                            : "pnp";
 }
 
 CalibrationResult calibrate(FrameSource& source, const Board& board, const CalibrationOptions& o,
@@ -333,7 +393,9 @@ CalibrationResult calibrate(FrameSource& source, const Board& board, const Calib
     a.depth.add(f->depth);
     if (f->ir || f->color) {
       ++a.frames_with_image;
-      const CharucoDetection d = detect_charuco(grey_of(*f), board);
+      const GreyImage grey = grey_of(*f);
+      if (o.method == CalibrationMethod::Pattern) a.add_image(grey);
+      const CharucoDetection d = detect_charuco(grey, board);
       a.markers_max = std::max(a.markers_max, d.markers);
       a.rejected += d.rejected;
       if (d.corners.size() >= 4) {

@@ -5,15 +5,20 @@
 #include <string>
 #include <vector>
 
+#include "calib/board_alignment.h"
 #include "io/frame_source.h"
 #include "io/types.h"
 
 namespace breathcam {
 
 enum class CalibrationMethod {
+  /// The printed pattern (squares and markers) fitted to the IR image over
+  /// every pixel of the board, started from PnP on the corners
+  /// (board_alignment.h). Depth checks the board's size. The default.
+  Pattern,
   /// Corner rays (image) meet the board plane, then Procrustes. The plane's
   /// tilt comes from depth; its distance from depth and from the board's
-  /// known size, weighed by their uncertainties. The default.
+  /// known size, weighed by their uncertainties.
   Combined,
   /// The paper's: corners lifted by the depth under them, then Procrustes.
   Depth,
@@ -21,12 +26,12 @@ enum class CalibrationMethod {
   Pnp,
 };
 
-/// "combined", "depth" or "pnp"; throws Error otherwise.
+/// "pattern", "combined", "depth" or "pnp"; throws Error otherwise.
 CalibrationMethod parse_calibration_method(const std::string& name);
 const char* to_string(CalibrationMethod m);
 
 struct CalibrationOptions {
-  CalibrationMethod method = CalibrationMethod::Combined;
+  CalibrationMethod method = CalibrationMethod::Pattern;
   /// Distinct ChArUco corners a camera must see for a reliable pose.
   int min_corners = 8;
   /// Depth and image disagreeing on the board's size by more than this
@@ -40,6 +45,8 @@ struct CalibrationOptions {
   /// drifts by a few mm with temperature), mm. Weighs depth's board distance
   /// against the distance the board's size gives.
   double depth_offset_sigma_mm = 2.0;
+  /// Pattern: the fit of the printed pattern to the image.
+  BoardAlignmentOptions alignment;
 };
 
 /// What calibration found for one camera.
@@ -53,13 +60,23 @@ struct CameraCalibration {
   int corners_rejected = 0;  ///< corner detections dropped as misplaced
   double residual_mm = 0;    ///< RMS corner distance after the fit (spec §4)
   double plane_rms_mm = 0;   ///< depth scatter about the fitted board plane (0 for pnp)
-  /// Combined: how much farther depth puts the board than its size does, mm.
+  /// Combined, pattern: how much farther depth puts the board than the image does, mm.
   double depth_offset_mm = 0;
   /// Combined: weight of the board's size in the board's distance (the rest: depth).
   double size_weight = 0;
   double height_m = 0;        ///< camera centre above the mattress
   double distance_m = 0;      ///< camera centre to the board centre
   double view_angle_deg = 0;  ///< optical axis below the mattress plane (90 = straight down)
+  /// Pattern: the fit of the printed pattern (see BoardAlignment).
+  double pattern_rms = 0;       ///< residual, grey levels
+  double pattern_contrast = 0;  ///< white − black, grey levels
+  double blur_px = 0;           ///< fitted optical blur σ
+  int pattern_pixels = 0;
+  /// Pattern: how far the pose can be off, at 95 % confidence: its rotation
+  /// (°) and the camera centre (mm), from the fit's cluster-robust covariance
+  /// (BoardAlignment; docs/calibration.md). 0 when not estimated.
+  double rotation_bound_deg = 0;
+  double centre_bound_mm = 0;
 };
 
 /// Depth averaged over frames, metres (0 = never measured): less noise for checks.

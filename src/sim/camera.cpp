@@ -58,6 +58,10 @@ std::vector<SimCamera> make_rig(const RigSpec& spec, uint64_t seed) {
   if (spec.cameras < 1) throw Error("rig: need at least one camera");
   if (!spec.fps.empty() && static_cast<int>(spec.fps.size()) != spec.cameras)
     throw Error("rig: give one frame rate per camera");
+  if (!spec.elevations_deg.empty() && static_cast<int>(spec.elevations_deg.size()) != spec.cameras)
+    throw Error("rig: give one elevation per camera");
+  if (!spec.distances_m.empty() && static_cast<int>(spec.distances_m.size()) != spec.cameras)
+    throw Error("rig: give one distance per camera");
   std::mt19937_64 rng(seed * 0x9E3779B97F4A7C15ull + 17);
   std::normal_distribution<double> n01(0, 1);
   std::uniform_real_distribution<double> u01(0, 1);
@@ -73,10 +77,12 @@ std::vector<SimCamera> make_rig(const RigSpec& spec, uint64_t seed) {
     c.intrinsics.cx += 2.5 * n01(rng);
     c.intrinsics.cy += 3.0 * n01(rng);
     const double az = (spec.azimuth0_deg + 360.0 * k / spec.cameras) * pi / 180;
-    const double el = spec.elevation_deg * pi / 180;
+    const double el =
+        (spec.elevations_deg.empty() ? spec.elevation_deg : spec.elevations_deg[k]) * pi / 180;
+    const double dist = spec.distances_m.empty() ? spec.distance_m : spec.distances_m[k];
     const Eigen::Vector3d dir(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az),
                               std::sin(el));
-    c.world_to_camera = look_at(spec.target + spec.distance_m * dir, spec.target);
+    c.world_to_camera = look_at(spec.target + dist * dir, spec.target);
     c.fps = spec.fps.empty() ? 30.0 : spec.fps[k];
     c.phase_s = u01(rng) / c.fps;
     if (spec.sensor == SensorKind::AzureKinectNfov) {

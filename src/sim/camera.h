@@ -59,6 +59,8 @@ struct RigSpec {
   double azimuth0_deg = -45;  ///< first camera's direction from the target; others evenly spaced
   SensorKind sensor = SensorKind::KinectV2;
   std::vector<double> fps;                    ///< per camera; empty = 30 for all
+  std::vector<double> elevations_deg;         ///< per camera; empty = elevation_deg for all
+  std::vector<double> distances_m;            ///< per camera; empty = distance_m for all
   Eigen::Vector3d target{0.14, -0.10, 0.04};  ///< world point the cameras look at
 };
 

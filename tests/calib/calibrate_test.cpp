@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "io/frame_source.h"
+#include "io/pinhole.h"
 #include "sim/presets.h"
 #include "sim/simulation.h"
 #include "test_util.h"
@@ -52,8 +53,12 @@ TEST(Calibrate, DefaultRigWithinGoals) {
         Eigen::AngleAxisd(est.linear() * truth.linear().transpose()).angle() * 180 / kPi;
     const double centre_mm =
         (est.inverse().translation() - truth.inverse().translation()).norm() * 1000;
-    EXPECT_LT(rot_deg, 0.2) << cam.name;
-    EXPECT_LT(centre_mm, 2.0) << cam.name;
+    // Issue 13's goals: 0.1°, 1.5 mm; the pattern fit does far better.
+    EXPECT_LT(rot_deg, 0.05) << cam.name;
+    EXPECT_LT(centre_mm, 0.8) << cam.name;
+    EXPECT_GT(cam.rotation_bound_deg, 0) << cam.name;
+    EXPECT_GT(cam.centre_bound_mm, 0) << cam.name;
+    EXPECT_GT(cam.pattern_pixels, 1000) << cam.name;
     EXPECT_EQ(cam.corners, 24) << cam.name;
     EXPECT_EQ(cam.frames_used, cam.frames_total) << cam.name;
     EXPECT_GT(cam.residual_mm, 0.0);
@@ -67,8 +72,8 @@ TEST(Calibrate, DefaultRigWithinGoals) {
 
 TEST(Calibrate, EveryMethodRecoversThePose) {
   const Fixture& f = fixture();
-  for (CalibrationMethod m :
-       {CalibrationMethod::Combined, CalibrationMethod::Depth, CalibrationMethod::Pnp}) {
+  for (CalibrationMethod m : {CalibrationMethod::Pattern, CalibrationMethod::Combined,
+                              CalibrationMethod::Depth, CalibrationMethod::Pnp}) {
     auto src = f.source();
     CalibrationOptions o;
     o.method = m;
@@ -80,6 +85,87 @@ TEST(Calibrate, EveryMethodRecoversThePose) {
           << to_string(m);
     }
   }
+}
+
+// A camera low at the side (35° above the bed at 1.2 m), one steeper, a
+// small 5 × 4 board: the corners alone left the low one 1.9 mm off.
+TEST(Calibrate, LowCameraAndSmallBoardWithinGoals) {
+  sim::PresetOptions o;
+  o.experiments = {1};
+  o.duration_s = 0.2;
+  o.calib_duration_s = 0.3;
+  o.rig.sensor = sim::SensorKind::AzureKinectNfov;
+  o.rig.elevations_deg = {35, 60};
+  o.rig.distances_m = {1.2, 1.0};
+  o.board.squares_x = 5;
+  o.board.squares_y = 4;
+  const sim::Preset p = sim::make_preset("paper-table1", o);
+  const sim::SimulatedSession calib(p.sessions[0].spec);
+  auto src = calib.frame_source();
+  const CalibrationResult r = calibrate(*src, p.board);
+  for (size_t c = 0; c < 2; ++c) {
+    const Eigen::Isometry3d& truth = calib.spec().cameras[c].world_to_camera;
+    const Eigen::Isometry3d& est = r.cameras[c].parameters.world_to_camera;
+    EXPECT_LT(Eigen::AngleAxisd(est.linear() * truth.linear().transpose()).angle() * 180 / kPi,
+              0.1);
+    EXPECT_LT((est.inverse().translation() - truth.inverse().translation()).norm() * 1000, 1.5);
+  }
+  EXPECT_NEAR(r.cameras[0].view_angle_deg, 35, 1);
+}
+
+double rotation_error_deg(const Eigen::Isometry3d& est, const Eigen::Isometry3d& truth) {
+  return Eigen::AngleAxisd(est.linear() * truth.linear().transpose()).angle() * 180 / kPi;
+}
+double centre_error_mm(const Eigen::Isometry3d& est, const Eigen::Isometry3d& truth) {
+  return (est.inverse().translation() - truth.inverse().translation()).norm() * 1000;
+}
+
+// Nothing of the pose rests on the mattress: a pillow beside the board, or a
+// camera that sees the board but no mattress, leaves it where it was.
+TEST(Calibrate, PillowBesideTheBoardChangesNothing) {
+  const Fixture& f = fixture();
+  sim::SessionSpec spec = f.preset.sessions[0].spec;
+  Roi pillow;  // 30 × 25 × 12 cm, 5 cm beyond the board's long side
+  pillow.min = {0.47, -0.28, 0.0};
+  pillow.max = {0.77, -0.03, 0.12};
+  spec.scene.boxes.push_back(pillow);
+  const sim::SimulatedSession calib(spec);
+  auto src = calib.frame_source();
+  const CalibrationResult r = calibrate(*src, f.preset.board);
+  for (size_t c = 0; c < 2; ++c) {
+    const Eigen::Isometry3d& truth = calib.spec().cameras[c].world_to_camera;
+    EXPECT_LT(rotation_error_deg(r.cameras[c].parameters.world_to_camera, truth), 0.05);
+    EXPECT_LT(centre_error_mm(r.cameras[c].parameters.world_to_camera, truth), 0.8);
+  }
+}
+
+TEST(Calibrate, CameraThatSeesNoMattressChangesNothing) {
+  const Fixture& f = fixture();
+  std::vector<Frame> frames = f.calib_frames;
+  // cam0's depth only on the board and 1 cm round it.
+  const auto& K = f.calib->cameras()[0].intrinsics;
+  const Eigen::Isometry3d cam_to_world = f.calib->spec().cameras[0].world_to_camera.inverse();
+  const double W = f.preset.board.squares_x * f.preset.board.square_length_m,
+               H = f.preset.board.squares_y * f.preset.board.square_length_m;
+  std::vector<char> keep(static_cast<size_t>(K.width) * K.height, 0);
+  for (int v = 0; v < K.height; ++v)
+    for (int u = 0; u < K.width; ++u) {
+      const Eigen::Vector3d d = cam_to_world.linear() * unproject(K, u, v);
+      const Eigen::Vector3d C = cam_to_world.translation();
+      if (d.z() >= 0) continue;
+      const Eigen::Vector3d X = C + d * (-C.z() / d.z());
+      keep[static_cast<size_t>(v) * K.width + u] =
+          X.x() > -0.01 && X.x() < W + 0.01 && X.y() < 0.01 && X.y() > -H - 0.01;
+    }
+  for (auto& fr : frames)
+    if (fr.camera == 0)
+      for (size_t i = 0; i < fr.depth.mm.size(); ++i)
+        if (!keep[i]) fr.depth.mm[i] = 0;
+  auto src = make_memory_source(f.calib->cameras(), frames);
+  const CalibrationResult r = calibrate(*src, f.preset.board);
+  const Eigen::Isometry3d& truth = f.calib->spec().cameras[0].world_to_camera;
+  EXPECT_LT(rotation_error_deg(r.cameras[0].parameters.world_to_camera, truth), 0.05);
+  EXPECT_LT(centre_error_mm(r.cameras[0].parameters.world_to_camera, truth), 0.8);
 }
 
 TEST(Calibrate, BoardNotSeenNamesCameraFramesAndMarkers) {

@@ -2,6 +2,7 @@ add_library(breathcam_calib
   board_alignment.cpp
   board_geometry.cpp
   board_pattern.cpp
+  camera_overlap.cpp
   charuco_detect.cpp
   rigid_fit.cpp
   calibrate.cpp)

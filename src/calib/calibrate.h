@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "calib/board_alignment.h"
+#include "calib/camera_overlap.h"
 #include "io/frame_source.h"
 #include "io/types.h"
 
@@ -79,13 +80,6 @@ struct CameraCalibration {
   double centre_bound_mm = 0;
 };
 
-/// Depth averaged over frames, metres (0 = never measured): less noise for checks.
-struct MeanDepth {
-  int width = 0, height = 0;
-  std::vector<float> m;
-  float at(int u, int v) const { return m[static_cast<size_t>(v) * width + u]; }
-};
-
 struct CalibrationResult {
   Rig rig;
   std::vector<CameraCalibration> cameras;
@@ -98,29 +92,5 @@ struct CalibrationResult {
 CalibrationResult calibrate(FrameSource& source, const Board& board,
                             const CalibrationOptions& options = {},
                             const std::function<void(int64_t, int64_t)>& progress = {});
-
-/// Agreement of two calibrated cameras on the surface both see: b's points,
-/// moved into a's frame, against a's depth interpolated where they fall,
-/// along a's optical axis. Pixels near depth edges, and differences over
-/// 20 mm (a sees another surface there), are left out.
-struct OverlapStats {
-  int64_t pixels = 0;
-  double rms_mm = 0;
-  double mean_mm = 0;  ///< signed: b farther than a is positive
-};
-OverlapStats camera_overlap(const MeanDepth& depth_a, const CameraParameters& a,
-                            const MeanDepth& depth_b, const CameraParameters& b);
-
-/// Accumulates depth frames into a MeanDepth.
-class DepthAverager {
- public:
-  void add(const DepthImage& d);
-  MeanDepth mean() const;
-
- private:
-  int width_ = 0, height_ = 0;
-  std::vector<double> sum_;
-  std::vector<int> count_;
-};
 
 }  // namespace breathcam

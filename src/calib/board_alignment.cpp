@@ -228,20 +228,28 @@ BoardAlignment align_board(const MeanImage& image, const Intrinsics& K, const Bo
   model.max_blur = 2.0 * m / 3.5;  // 3.5 σ within the two margins rendered round the fit
   model.box_w = box.width;
   model.box_h = box.height;
-  const int S = model.subsamples;
   // Rendered: the fitted pixels and the blur's support around them.
   cv::Mat render_mask;
   cv::dilate(fit_mask, render_mask,
              cv::getStructuringElement(cv::MORPH_RECT, {4 * m + 1, 4 * m + 1}));
   for (int v = box.y; v < box.y + box.height; ++v)
-    for (int u = box.x; u < box.x + box.width; ++u) {
-      if (!render_mask.at<uint8_t>(v, u)) continue;
-      model.render_pixels.push_back((v - box.y) * box.width + (u - box.x));
+    for (int u = box.x; u < box.x + box.width; ++u)
+      if (render_mask.at<uint8_t>(v, u))
+        model.render_pixels.push_back((v - box.y) * box.width + (u - box.x));
+  // Each rendered pixel's sub-sample rays, S × S of them.
+  auto set_rays = [&](Model& md, int S) {
+    md.subsamples = S;
+    md.rays.clear();
+    md.rays.reserve(md.render_pixels.size() * S * S);
+    for (const int i : md.render_pixels) {
+      const int u = box.x + i % box.width, v = box.y + i / box.width;
       for (int sv = 0; sv < S; ++sv)
         for (int su = 0; su < S; ++su)
-          model.rays.push_back(
+          md.rays.push_back(
               unproject(K, u + (su + 0.5) / S - 0.5, v + (sv + 0.5) / S - 0.5).cast<float>());
     }
+  };
+  set_rays(model, model.subsamples);
   const double cu = box.x + 0.5 * box.width, cv_ = box.y + 0.5 * box.height;
   const double su = 0.5 * box.width, sv = 0.5 * box.height;
   std::vector<Eigen::Matrix<double, 1, kShadingTerms>> rows;
@@ -326,6 +334,22 @@ BoardAlignment align_board(const MeanImage& image, const Intrinsics& K, const Bo
       };
       out.rotation_bound_rad = std::sqrt(kChi2_3dof_95 * widest(cov_rot));
       out.centre_bound_m = std::sqrt(kChi2_3dof_95 * widest(cov_centre));
+    }
+    // The model's own discretisation errs alike on every square, which the
+    // squares' spread cannot see: refit with a coarser pixel integral and
+    // add the pose's move (an error larger than the finer model's own).
+    if (o.discretisation_check && model.subsamples > 2) {
+      Model coarse = model;
+      set_rays(coarse, model.subsamples - 2);
+      double xc[kParams];
+      std::copy(x, x + kParams, xc);
+      solve(coarse, xc, o.max_iterations);
+      const Eigen::Isometry3d Tc = coarse.pose(xc);
+      const double drot = rotation_angle(Tc.linear(), out.world_to_camera.linear());
+      const double dcentre =
+          (Tc.inverse().translation() - out.world_to_camera.inverse().translation()).norm();
+      out.rotation_bound_rad = std::hypot(out.rotation_bound_rad, drot);
+      out.centre_bound_m = std::hypot(out.centre_bound_m, dcentre);
     }
   }
   return out;

@@ -45,8 +45,11 @@ struct BoardAlignmentOptions {
   int max_iterations = 40;
   /// Starting value of the optical blur σ, px (fitted).
   double initial_blur_sigma_px = 0.7;
-  /// Estimate the pose's uncertainty (pose_covariance).
+  /// Estimate the pose's uncertainty (pose_covariance and the bounds).
   bool uncertainty = true;
+  /// With it: also refit with subsamples − 2 and widen the bounds by how far
+  /// the pose moves (the discretisation's error, common to every square).
+  bool discretisation_check = true;
 };
 
 struct BoardAlignment {

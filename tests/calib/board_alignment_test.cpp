@@ -89,6 +89,13 @@ TEST(BoardAlignment, RecoversAnObliqueFarCamera) {
   EXPECT_GT(a.rotation_bound_rad, 0);
   EXPECT_LE(rotation_deg(a.world_to_camera, v.truth), 2 * a.rotation_bound_rad * 180 / kPi);
   EXPECT_LE(centre_mm(a.world_to_camera, v.truth), 2 * a.centre_bound_m * 1000);
+  // The coarser refit only widens them, and leaves the pose as it was.
+  BoardAlignmentOptions o;
+  o.discretisation_check = false;
+  const BoardAlignment b = align_board(v.image, v.K, a1_board(), start, o);
+  EXPECT_LE(b.rotation_bound_rad, a.rotation_bound_rad);
+  EXPECT_LE(b.centre_bound_m, a.centre_bound_m);
+  EXPECT_LT(rotation_deg(a.world_to_camera, b.world_to_camera), 1e-6);
 }
 
 // Where the sensor clipped, the model does not hold: those pixels are left

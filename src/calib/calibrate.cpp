@@ -199,6 +199,9 @@ CameraCalibration calibrate_camera(const CameraInfo& info, const Accumulator& ac
   }
   const Eigen::Isometry3d pnp_pose = board_to_cam * world_to_board();
   // The image pose: PnP on the corners, or the whole pattern fitted from there.
+  // Image-only methods take it as the camera's pose; depth only checks it.
+  const bool image_only =
+      o.method == CalibrationMethod::Pnp || o.method == CalibrationMethod::Pattern;
   Eigen::Isometry3d image_pose = pnp_pose;
   BoardAlignment alignment;
   if (o.method == CalibrationMethod::Pattern) {
@@ -268,7 +271,7 @@ CameraCalibration calibrate_camera(const CameraInfo& info, const Accumulator& ac
     // (combined) or from the image pose (pnp, pattern).
     Eigen::Vector3d n = plane.n;
     double d = plane.d;
-    if (o.method == CalibrationMethod::Pnp || o.method == CalibrationMethod::Pattern) {
+    if (image_only) {
       n = image_pose.linear() * Eigen::Vector3d::UnitZ();
       d = n.dot(image_pose.translation());
     }
@@ -307,8 +310,6 @@ CameraCalibration calibrate_camera(const CameraInfo& info, const Accumulator& ac
   // The board must measure its own size: by depth (combined, depth) or by PnP's plane against
   // depth.
   if (scale_check == 0) scale_check = fit.scale;
-  const bool image_only =
-      o.method == CalibrationMethod::Pnp || o.method == CalibrationMethod::Pattern;
   if (image_only && plane.points > 0) {
     const Eigen::Vector3d n = image_pose.linear() * Eigen::Vector3d::UnitZ();
     const double d_image = std::abs(n.dot(image_pose.translation()));

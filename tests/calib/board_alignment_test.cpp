@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "pose_error.h"
 #include "sim/presets.h"
 #include "sim/simulation.h"
 #include "test_util.h"
@@ -66,36 +67,29 @@ Eigen::Isometry3d perturbed(const Eigen::Isometry3d& truth, double deg, double m
   return T;
 }
 
-double rotation_deg(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
-  return Eigen::AngleAxisd(a.linear() * b.linear().transpose()).angle() * 180 / kPi;
-}
-
-double centre_mm(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
-  return (a.inverse().translation() - b.inverse().translation()).norm() * 1000;
-}
-
 // Corners alone leave this camera 0.18° and 4.8 mm off (docs/calibration.md);
 // the whole pattern brings a pose 0.3° and 5 mm off back to a few thousandths.
 TEST(BoardAlignment, RecoversAnObliqueFarCamera) {
   const View& v = oblique_view();
   const Eigen::Isometry3d start = perturbed(v.truth, 0.3, 5);
   const BoardAlignment a = align_board(v.image, v.K, a1_board(), start);
-  EXPECT_LT(rotation_deg(a.world_to_camera, v.truth), 0.02);
-  EXPECT_LT(centre_mm(a.world_to_camera, v.truth), 0.6);
+  EXPECT_LT(test::rotation_error_deg(a.world_to_camera, v.truth), 0.02);
+  EXPECT_LT(test::centre_error_mm(a.world_to_camera, v.truth), 0.6);
   EXPECT_NEAR(a.blur_sigma_px, 0.5, 0.05);  // the simulator's optics
   EXPECT_GT(a.contrast, 20);
   EXPECT_GT(a.pixels, 2000);
   // Its bounds are there and hold here.
   EXPECT_GT(a.rotation_bound_rad, 0);
-  EXPECT_LE(rotation_deg(a.world_to_camera, v.truth), 2 * a.rotation_bound_rad * 180 / kPi);
-  EXPECT_LE(centre_mm(a.world_to_camera, v.truth), 2 * a.centre_bound_m * 1000);
+  EXPECT_LE(test::rotation_error_deg(a.world_to_camera, v.truth),
+            2 * a.rotation_bound_rad * 180 / kPi);
+  EXPECT_LE(test::centre_error_mm(a.world_to_camera, v.truth), 2 * a.centre_bound_m * 1000);
   // The coarser refit only widens them, and leaves the pose as it was.
   BoardAlignmentOptions o;
   o.discretisation_check = false;
   const BoardAlignment b = align_board(v.image, v.K, a1_board(), start, o);
   EXPECT_LE(b.rotation_bound_rad, a.rotation_bound_rad);
   EXPECT_LE(b.centre_bound_m, a.centre_bound_m);
-  EXPECT_LT(rotation_deg(a.world_to_camera, b.world_to_camera), 1e-6);
+  EXPECT_LT(test::rotation_error_deg(a.world_to_camera, b.world_to_camera), 1e-6);
 }
 
 // Where the sensor clipped, the model does not hold: those pixels are left
@@ -111,8 +105,8 @@ TEST(BoardAlignment, SaturatedPixelsAreLeftOut) {
       clipped.saturated[i] = 1;
     }
   const BoardAlignment a = align_board(clipped, v.K, a1_board(), perturbed(v.truth, 0.2, 3));
-  EXPECT_LT(rotation_deg(a.world_to_camera, v.truth), 0.03);
-  EXPECT_LT(centre_mm(a.world_to_camera, v.truth), 1.0);
+  EXPECT_LT(test::rotation_error_deg(a.world_to_camera, v.truth), 0.03);
+  EXPECT_LT(test::centre_error_mm(a.world_to_camera, v.truth), 1.0);
   // Without the flags, the clipped whites pull the fit off.
   clipped.saturated.clear();
   const BoardAlignment b = align_board(clipped, v.K, a1_board(), perturbed(v.truth, 0.2, 3));

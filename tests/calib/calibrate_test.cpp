@@ -4,14 +4,13 @@
 
 #include "io/frame_source.h"
 #include "io/pinhole.h"
+#include "pose_error.h"
 #include "sim/presets.h"
 #include "sim/simulation.h"
 #include "test_util.h"
 
 namespace breathcam {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 // The default (paper) rig's calibration session and one breathing session,
 // rendered once for all tests.
@@ -49,10 +48,8 @@ TEST(Calibrate, DefaultRigWithinGoals) {
     const auto& cam = r.cameras[c];
     const Eigen::Isometry3d& truth = f.calib->spec().cameras[c].world_to_camera;
     const Eigen::Isometry3d& est = cam.parameters.world_to_camera;
-    const double rot_deg =
-        Eigen::AngleAxisd(est.linear() * truth.linear().transpose()).angle() * 180 / kPi;
-    const double centre_mm =
-        (est.inverse().translation() - truth.inverse().translation()).norm() * 1000;
+    const double rot_deg = test::rotation_error_deg(est, truth);
+    const double centre_mm = test::centre_error_mm(est, truth);
     // Issue 13's goals: 0.1°, 1.5 mm; the pattern fit does far better.
     EXPECT_LT(rot_deg, 0.05) << cam.name;
     EXPECT_LT(centre_mm, 0.8) << cam.name;
@@ -106,18 +103,10 @@ TEST(Calibrate, LowCameraAndSmallBoardWithinGoals) {
   for (size_t c = 0; c < 2; ++c) {
     const Eigen::Isometry3d& truth = calib.spec().cameras[c].world_to_camera;
     const Eigen::Isometry3d& est = r.cameras[c].parameters.world_to_camera;
-    EXPECT_LT(Eigen::AngleAxisd(est.linear() * truth.linear().transpose()).angle() * 180 / kPi,
-              0.1);
-    EXPECT_LT((est.inverse().translation() - truth.inverse().translation()).norm() * 1000, 1.5);
+    EXPECT_LT(test::rotation_error_deg(est, truth), 0.1);
+    EXPECT_LT(test::centre_error_mm(est, truth), 1.5);
   }
   EXPECT_NEAR(r.cameras[0].view_angle_deg, 35, 1);
-}
-
-double rotation_error_deg(const Eigen::Isometry3d& est, const Eigen::Isometry3d& truth) {
-  return Eigen::AngleAxisd(est.linear() * truth.linear().transpose()).angle() * 180 / kPi;
-}
-double centre_error_mm(const Eigen::Isometry3d& est, const Eigen::Isometry3d& truth) {
-  return (est.inverse().translation() - truth.inverse().translation()).norm() * 1000;
 }
 
 // Nothing of the pose rests on the mattress: a pillow beside the board, or a
@@ -134,8 +123,8 @@ TEST(Calibrate, PillowBesideTheBoardChangesNothing) {
   const CalibrationResult r = calibrate(*src, f.preset.board);
   for (size_t c = 0; c < 2; ++c) {
     const Eigen::Isometry3d& truth = calib.spec().cameras[c].world_to_camera;
-    EXPECT_LT(rotation_error_deg(r.cameras[c].parameters.world_to_camera, truth), 0.05);
-    EXPECT_LT(centre_error_mm(r.cameras[c].parameters.world_to_camera, truth), 0.8);
+    EXPECT_LT(test::rotation_error_deg(r.cameras[c].parameters.world_to_camera, truth), 0.05);
+    EXPECT_LT(test::centre_error_mm(r.cameras[c].parameters.world_to_camera, truth), 0.8);
   }
 }
 
@@ -164,8 +153,8 @@ TEST(Calibrate, CameraThatSeesNoMattressChangesNothing) {
   auto src = make_memory_source(f.calib->cameras(), frames);
   const CalibrationResult r = calibrate(*src, f.preset.board);
   const Eigen::Isometry3d& truth = f.calib->spec().cameras[0].world_to_camera;
-  EXPECT_LT(rotation_error_deg(r.cameras[0].parameters.world_to_camera, truth), 0.05);
-  EXPECT_LT(centre_error_mm(r.cameras[0].parameters.world_to_camera, truth), 0.8);
+  EXPECT_LT(test::rotation_error_deg(r.cameras[0].parameters.world_to_camera, truth), 0.05);
+  EXPECT_LT(test::centre_error_mm(r.cameras[0].parameters.world_to_camera, truth), 0.8);
 }
 
 TEST(Calibrate, BoardNotSeenNamesCameraFramesAndMarkers) {

@@ -56,12 +56,24 @@ void summarise(BreathSummary& r, const std::vector<double>& swing, double smooth
   // either end to the nearest breath (a weak rhythm found in a part of the
   // curve only may be the smoothing's own making).
   const double expected = d.empty() || !spectral ? 0 : D * d.size() * *spectral / 60;
-  const bool covered = n > 0 && spectral &&
-                       r.breaths.front().t_peak_s - t_first <= 2 * 60 / *spectral &&
-                       t_last - r.breaths.back().t_peak_s <= 2 * 60 / *spectral;
-  const bool agree = d.size() >= 3 && spectral && covered &&
-                     std::abs(static_cast<double>(d.size()) - expected) <=
-                         std::max(0.5, o.rate_agreement * expected);
+  auto covered_at = [&](double bpm) {
+    return n > 0 && r.breaths.front().t_peak_s - t_first <= 2 * 60 / bpm &&
+           t_last - r.breaths.back().t_peak_s <= 2 * 60 / bpm;
+  };
+  const bool covered = spectral && covered_at(*spectral);
+  auto count_matches = [&](double want) {
+    return std::abs(static_cast<double>(d.size()) - want) <= std::max(0.5, o.rate_agreement * want);
+  };
+  bool agree = d.size() >= 3 && spectral && covered && count_matches(expected);
+  // Clear breaths at a half or a third of the rhythm: the spectrum's
+  // strongest peak is their harmonic (a ventilator's flat-topped breath, a
+  // movement's power lifting the band's low end). The breaths decide the
+  // octave, which the spectrum alone cannot always.
+  int harmonic_of_breaths = 0;
+  for (int k = 2; k <= 3 && !agree && d.size() >= 3 && spectral; ++k)
+    if (r.detection_snr >= o.clear_breath_snr && covered_at(*spectral / k) &&
+        count_matches(expected / k))
+      agree = true, harmonic_of_breaths = k;
   const double q = r.detection_snr * r.detection_snr;
   // Halved without the rhythm's confirmation, unless the curve is too short
   // to have one.
@@ -129,6 +141,10 @@ void summarise(BreathSummary& r, const std::vector<double>& swing, double smooth
                          fmt("%.2f mL rms)", r.noise_ml));
     return;
   }
+  if (harmonic_of_breaths > 0)
+    r.warnings.push_back(fmt("the curve's strongest rhythm (%.1f /min) is ", *spectral) +
+                         (harmonic_of_breaths == 2 ? "twice" : "three times") +
+                         fmt(" the clear breaths' rate (%.1f /min): its harmonic", 60 / D));
   if (spectral && !d.empty() && !agree)
     r.warnings.push_back(
         fmt("the breaths' rate (%.1f /min) and the curve's rhythm (%.1f /min) "

@@ -10,6 +10,7 @@
 #include "breath/detail/detection.h"
 #include "breath/detail/format.h"
 #include "breath/detail/median.h"
+#include "breath/detail/noise_background.h"
 #include "breath/detail/uniform.h"
 #include "breath/sample_noise.h"
 
@@ -51,10 +52,13 @@ RateEstimate estimate_rate(const std::vector<VolumeSample>& curve, const RateOpt
   }
   x = detail::minus_moving_mean(x, static_cast<int>(std::lround(1 / (o.min_bpm / 60) / u.dt)));
   // A movement of the patient is a short excursion far larger than any
-  // breath; its power spreads over the band and can cancel the breath's own.
-  // Samples whose lightly smoothed value lies beyond transient_mads × the
-  // curve's robust scale, and the second around them, are zeroed (a gap), as
-  // long as that is a small part of the curve.
+  // breath; its power spreads over the band and can cancel the breath's own,
+  // or lift the band's low end above a breath's fundamental. Samples whose
+  // lightly smoothed value lies beyond transient_mads × the curve's robust
+  // scale, and the second around them, are zeroed (a gap), as long as that
+  // is a small part of the curve (a fifth); at 1.25 × transient_mads, only a
+  // brief one (transient_max_share): breathing that resumes after a long
+  // pause also stands far above a scale that the pause has made small.
   {
     const std::vector<double> s1 =
         detail::smooth(x, std::max(1, static_cast<int>(std::lround(0.25 / u.dt))));
@@ -62,17 +66,20 @@ RateEstimate estimate_rate(const std::vector<VolumeSample>& curve, const RateOpt
     for (int i = 0; i < n; ++i) a[i] = std::abs(s1[i]);
     const double scale = 1.4826 * detail::median(a);
     const int pad = static_cast<int>(std::lround(1.0 / u.dt));
-    std::vector<char> gate(n, 0);
-    for (int i = 0; i < n; ++i)
-      if (a[i] > o.transient_mads * scale)
-        for (int j = std::max(0, i - pad); j <= std::min(n - 1, i + pad); ++j) gate[j] = 1;
-    int gated = 0;
-    for (char g : gate) gated += g;
-    if (gated > 0 && gated <= 0.2 * n) {
+    auto gate_at = [&](double mads, double max_share) {
+      std::vector<char> gate(n, 0);
+      for (int i = 0; i < n; ++i)
+        if (a[i] > mads * scale)
+          for (int j = std::max(0, i - pad); j <= std::min(n - 1, i + pad); ++j) gate[j] = 1;
+      int gated = 0;
+      for (char g : gate) gated += g;
+      if (gated == 0 || gated > max_share * n) return false;
       for (int i = 0; i < n; ++i)
         if (gate[i]) x[i] = 0;
       r.transient_s = gated * u.dt;
-    }
+      return true;
+    };
+    if (!gate_at(1.25 * o.transient_mads, 0.2)) gate_at(o.transient_mads, o.transient_max_share);
   }
 
   // Hann-windowed periodogram, zero-padded 8× so that peaks fall between bins finely.
@@ -111,6 +118,21 @@ RateEstimate estimate_rate(const std::vector<VolumeSample>& curve, const RateOpt
       for (int j = std::max(k_lo, k / 2); j <= std::min(k_hi, 2 * k); ++j) p.push_back(power(j));
     return detail::median(p) / std::log(2.0);
   };
+  // The power noise has at bin k as white plus a power law (posture drift,
+  // sway), fitted to the whole periodogram with its peaks trimmed out
+  // (detail/noise_background.h): its ordinates over it are exponential
+  // whatever the noise's colour. Against it a sub-harmonic or a rival
+  // rhythm must stand out of the drift, not only of the white floor.
+  std::vector<double> pw(nfft / 2 + 1);
+  for (size_t k = 0; k < pw.size(); ++k) pw[k] = std::norm(X[k]);
+  const double per_resolution = static_cast<double>(nfft) / n;  // padded bins per 1 / span
+  detail::NoiseBackgroundOptions bo;
+  bo.trim_halfwidth = static_cast<int>(std::ceil(2 * per_resolution));
+  const detail::NoiseBackground background = detail::fit_noise_background(
+      pw, df, std::max(static_cast<int>(std::ceil(2 * per_resolution)), k_lo / 2), k_hi, bo);
+  r.background_alpha = background.alpha;
+  r.background_white = background.white / std::max(white, 1e-300);
+  auto coloured = [&](int k) { return std::max({background(k * df), white, 1e-24}); };
   const double independent = (f_hi - f_lo) * span;  // independent frequencies searched
   // Over all independent rates, for a statistic whose tail at z is e^−z · tail.
   auto false_alarm_1 = [&](double z, double tail) {
@@ -123,9 +145,10 @@ RateEstimate estimate_rate(const std::vector<VolumeSample>& curve, const RateOpt
   // harmonics (K = 1…3, the most significant; a non-sinusoidal breath puts
   // part of its power there). A sum of K exponential ordinates is Gamma(K):
   // tail e^−z Σ_{i<K} zⁱ/i!. Three K tried: × 3.
-  auto harmonic_false_alarm = [&](int k, const std::function<double(int)>& floor) {
+  auto harmonic_false_alarm = [&](int k, const std::function<double(int)>& floor,
+                                  int max_harmonics = 3) {
     double z = 0, best = 1;
-    for (int K = 1; K <= 3 && K * k <= k_hi; ++K) {
+    for (int K = 1; K <= max_harmonics && K * k <= k_hi; ++K) {
       const int c = K * k;  // the harmonic's bin, or its neighbour's where that is higher
       const int j = K == 1 ? c : std::max({c - 1, c, std::min(c + 1, k_hi)}, [&](int a, int b) {
         return power(a) < power(b);
@@ -175,13 +198,38 @@ RateEstimate estimate_rate(const std::vector<VolumeSample>& curve, const RateOpt
   // Is the peak a harmonic of the true rate? A rhythm at f/2 or f/3 with a
   // fair share of f's power is the fundamental of a non-sinusoidal breath.
   const int half_width = std::max(1, static_cast<int>(std::lround(1.5 / (span * df))));
+  // The evidence for a fundamental at bin ks below the peak at k·ks that the
+  // peak cannot explain: its harmonics that are not the peak's (j·ks, j not a
+  // multiple of k), their power over the coloured background summed
+  // (Gamma(J) tail), over the few independent rates of the sub-harmonic's
+  // window. A movement can lift the band's low end so that the fundamental
+  // itself barely stands out, while its odd harmonics still do; posture
+  // drift has none.
+  auto foreign_harmonics_false_alarm = [&](int ks, int k) {
+    double z = 0;
+    int J = 0;
+    for (int j = 1; j * ks <= k_hi; ++j) {
+      if (j % k == 0) continue;
+      const int c = j * ks;
+      const int b = j == 1 ? c : std::max({c - 1, c, std::min(c + 1, k_hi)}, [&](int a, int b) {
+        return power(a) < power(b);
+      });
+      z += power(b) / coloured(b);
+      ++J;
+    }
+    double tail = 0, term = 1;
+    for (int i = 0; i < J; ++i) tail += term, term *= z / (i + 1);
+    const double trials = std::max(1.0, 2 * half_width / per_resolution);
+    return std::min(1.0, trials * std::exp(-z) * tail);
+  };
   for (int k : {2, 3}) {
     const int c = static_cast<int>(std::lround(static_cast<double>(kp) / k));
     const int ks = strongest_rhythm(c - half_width, c + half_width);
     // As significant as the peak itself must be, against the power around it
     // too: halving a true rate is the worst mistake a breath analyser can make.
     if (ks < 0 || power(ks) < o.subharmonic_power_share * power(kp) ||
-        !(harmonic_false_alarm(ks, noise_power) <= o.max_false_alarm))
+        !(harmonic_false_alarm(ks, coloured, 1) <= o.max_false_alarm ||
+          foreign_harmonics_false_alarm(ks, k) <= o.max_false_alarm))
       continue;
     r.note = fmt("the strongest spectral peak (%.1f /min) is a harmonic: the rate is %.1f /min",
                  60 * kp * df, 60 * ks * df);
@@ -196,7 +244,7 @@ RateEstimate estimate_rate(const std::vector<VolumeSample>& curve, const RateOpt
     for (int j = std::max(c - half_width, k_lo + 1); j <= std::min(c + half_width, k_hi - 1); ++j)
       if (local_max(j))
         r.subharmonic_false_alarm =
-            std::min(r.subharmonic_false_alarm, harmonic_false_alarm(j, noise_power));
+            std::min(r.subharmonic_false_alarm, harmonic_false_alarm(j, coloured, 1));
   }
   // The rate: the centroid of the peak's power above the white floor, within
   // ±25 % of it. Over a recording whose breath periods vary it is the mean
@@ -221,7 +269,10 @@ RateEstimate estimate_rate(const std::vector<VolumeSample>& curve, const RateOpt
     if (!local_max(k) || power(k) < 0.5 * power(kp) || (k > kp / 1.25 && k < kp * 1.25)) continue;
     bool harmonic = false;
     for (int j = 2; j <= 3; ++j) harmonic = harmonic || std::abs(k - j * kp) <= 0.05 * j * kp;
-    if (harmonic || !is_rhythm(k)) continue;
+    // A rival must stand out of the drift too: posture drift lifts the
+    // lowest rates of the band well above the white floor.
+    if (harmonic || !is_rhythm(k) || !(harmonic_false_alarm(k, coloured, 1) <= o.max_false_alarm))
+      continue;
     r.robust = false;
     r.note = fmt("another rhythm, at %.1f /min, is nearly as strong as the rate's (%.1f /min)",
                  60 * k * df, *r.rate_bpm);

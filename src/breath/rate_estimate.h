@@ -28,8 +28,10 @@ struct RateOptions {
   /// in its fundamental: a double-humped breath).
   double subharmonic_power_share = 0.5;
   /// A transient beyond this many robust scales (1.4826 MAD) of the curve is
-  /// a movement, not breathing: it is gated out of the spectrum.
-  double transient_mads = 5;
+  /// a movement, not breathing: it is gated out of the spectrum when brief…
+  double transient_mads = 4;
+  /// …and covers at most this share of the curve (beyond 1.25 × transient_mads, a fifth).
+  double transient_max_share = 0.05;
 };
 
 struct RateEstimate {
@@ -49,6 +51,9 @@ struct RateEstimate {
   /// alarm (against the power around it) of a local peak near f/2 or f/3; 1
   /// when there is none.
   double subharmonic_false_alarm = 1;
+  /// The noise background the peak is judged against (white + power law):
+  /// its exponent, and its white part ÷ the curve's sample-to-sample white.
+  double background_alpha = 0, background_white = 0;
   bool searched = false;   ///< the curve was long and fine enough to search the band
   double transient_s = 0;  ///< seconds of the curve gated out as movement
   std::string note;        ///< why there is no rate, or the sub-harmonic chosen

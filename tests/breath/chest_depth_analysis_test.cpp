@@ -116,5 +116,24 @@ TEST(ChestDepthAnalysis, ARhythmBeyondDoubtGivesTheRateAlone) {
   EXPECT_GT(with, without);
 }
 
+// Posture drift puts power at the band's low end, near half the breathing
+// rate. These two 2 m, 10 /min curves once gave 5.3 and 4.9 /min: the drift's
+// bump was taken for the fundamental of which the true rate was a harmonic.
+// A sub-harmonic must now stand out of the drift's fitted background itself
+// (or show harmonics that the rate cannot explain).
+TEST(ChestDepthAnalysis, PostureDriftIsNotTakenForTheFundamental) {
+  for (uint64_t seed : {9101u, 9161u}) {
+    sim::ChestDepthOptions o;
+    o.distance_m = 2;
+    o.rr_bpm = 10;
+    o.seed = seed;
+    const sim::ChestDepthCurve r = sim::chest_depth_curve(o);
+    const BreathSummary s = analyse_breaths(r.curve);
+    ASSERT_TRUE(s.spectral.rate_bpm.has_value()) << "seed " << seed;
+    EXPECT_NEAR(*s.spectral.rate_bpm, true_rate(r), 1.0) << "seed " << seed;
+    if (s.rr_bpm) EXPECT_NEAR(*s.rr_bpm, true_rate(r), 1.0) << "seed " << seed;
+  }
+}
+
 }  // namespace
 }  // namespace breathcam

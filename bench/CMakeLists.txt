@@ -25,3 +25,8 @@ target_link_libraries(breath_sweep PRIVATE breathcam::breath breathcam::sim Thre
 add_executable(volume_accuracy volume_accuracy.cpp)
 target_include_directories(volume_accuracy PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(volume_accuracy PRIVATE breathcam::volume breathcam::sim)
+
+# Not a Google Benchmark: the rate on many chest-depth curves like issue 11's held-out recordings.
+add_executable(chest_depth_rates chest_depth_rates.cpp)
+target_include_directories(chest_depth_rates PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(chest_depth_rates PRIVATE breathcam::breath breathcam::sim)

@@ -163,6 +163,8 @@ RateEstimate estimate_rate(const std::vector<VolumeSample>& curve, const RateOpt
   // A rhythm: a local maximum significant against the curve's white noise
   // that stands out of the power around it (min_peak_contrast). A large
   // transient (the patient moving) puts much power into the band, but smoothly.
+  // (Not also against the fitted background: docs/breath.md, "Posture drift
+  // alone", tried and not kept.)
   auto is_rhythm = [&](int k) {
     return harmonic_false_alarm(k, white_floor) <= o.max_false_alarm &&
            power(k) >= o.min_peak_contrast * noise_power(k);
@@ -191,6 +193,8 @@ RateEstimate estimate_rate(const std::vector<VolumeSample>& curve, const RateOpt
     r.note = fmt("no clear breathing rhythm: the strongest rate (%.1f /min) could be noise "
                  "(false-alarm chance %.2g",
                  r.peak_bpm, r.false_alarm) +
+             fmt(" against white noise, %.2g against the curve's own noise colour",
+                 harmonic_false_alarm(kp, coloured)) +
              fmt(", %.1f × the power around it)", r.contrast);
     return r;
   }

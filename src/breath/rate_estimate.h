@@ -23,9 +23,12 @@ struct RateOptions {
   /// (k/3…k/1.5 and 1.5k…3k): a peak, not a slope of the background.
   double min_peak_contrast = 2;
   /// A sub-harmonic f/k (k = 2, 3) of the dominant peak f is the rate instead
-  /// when its own peak is significant and holds at least this share of f's
-  /// power (a breath whose shape puts more power in its second harmonic than
-  /// in its fundamental: a double-humped breath).
+  /// when it holds at least this share of f's power (a breath whose shape
+  /// puts more power in its second harmonic than in its fundamental: a
+  /// double-humped breath, a flat-topped ventilator breath) and stands out of
+  /// the fitted noise background by itself, or through its harmonics that f
+  /// cannot explain (j·f/k, j not a multiple of k). Posture drift near f/2
+  /// has neither.
   double subharmonic_power_share = 0.5;
   /// A transient beyond this many robust scales (1.4826 MAD) of the curve is
   /// a movement, not breathing: it is gated out of the spectrum when brief…
@@ -48,8 +51,8 @@ struct RateEstimate {
   /// would have there): enough to report the rate from the spectrum alone.
   bool robust = false;
   /// The strongest sign of a fundamental below the rate: the lowest false
-  /// alarm (against the power around it) of a local peak near f/2 or f/3; 1
-  /// when there is none.
+  /// alarm of a local peak near f/2 or f/3, its power alone against the
+  /// fitted noise background; 1 when there is none.
   double subharmonic_false_alarm = 1;
   /// The noise background the peak is judged against (white + power law):
   /// its exponent, and its white part ÷ the curve's sample-to-sample white.
@@ -66,6 +69,10 @@ struct RateEstimate {
 /// the rate when it is significant against the curve's own white noise and
 /// stands out of the power around it (min_peak_contrast); a breath whose rate
 /// wanders spreads its power, so the neighbourhood alone would not do.
+/// Sub-harmonics and rival rhythms are judged against a noise background
+/// fitted to the whole periodogram (white + power law, Whittle's likelihood,
+/// peaks trimmed: detail/noise_background.h), so that posture drift at the
+/// band's low end is not taken for a rhythm.
 RateEstimate estimate_rate(const std::vector<VolumeSample>& curve, const RateOptions& options = {});
 
 }  // namespace breathcam

@@ -103,6 +103,10 @@ struct ChestDepthCurve {
   /// those exact instants.
   double amplitude_mm = 0;
   double snr() const { return noise_sd_mm > 0 ? amplitude_mm / noise_sd_mm : 0; }
+  /// The true rate as eq. 4 counts it: 60 (n − 1) / (last peak − first peak)
+  /// over the breaths inside the curve (start ≥ first sample, end ≤ last), /min;
+  /// 0 with fewer than two.
+  double true_rate_bpm() const;
   /// Per-pixel noise σ at the box centre's depth (before averaging), mm.
   double pixel_noise_mm = 0;
   ChestBox box;

@@ -18,19 +18,6 @@
 namespace breathcam {
 namespace {
 
-// 60·(n − 1) / (last peak − first peak) over the true breaths inside the curve.
-double true_rate(const sim::ChestDepthCurve& r) {
-  const double t0 = r.curve.front().t_s, t1 = r.curve.back().t_s;
-  double first = 0, last = 0;
-  int n = 0;
-  for (const sim::Breath& b : r.breaths)
-    if (b.t_start_s >= t0 && b.t_end_s() <= t1) {
-      if (n++ == 0) first = b.t_peak_s();
-      last = b.t_peak_s();
-    }
-  return n > 1 ? 60.0 * (n - 1) / (last - first) : 0.0;
-}
-
 // Every case is printed (RR found against the truth); the goal is asserted for each.
 void check_distance(double distance_m) {
   int failed = 0;
@@ -43,7 +30,7 @@ void check_distance(double distance_m) {
       // A fresh noise draw for every case (the noise depends on the seed only).
       o.seed = static_cast<uint64_t>(100 * distance_m + 10 * ri + k);
       const sim::ChestDepthCurve r = sim::chest_depth_curve(o);
-      const double truth = true_rate(r);
+      const double truth = r.true_rate_bpm();
       const BreathSummary s = analyse_breaths(r.curve);
       std::string warnings;
       for (const auto& w : s.warnings) warnings += (warnings.empty() ? "" : "; ") + w;
@@ -101,12 +88,15 @@ TEST(ChestDepthAnalysis, ARhythmBeyondDoubtGivesTheRateAlone) {
     o.rr_bpm = 10;
     o.seed = seed;
     const sim::ChestDepthCurve r = sim::chest_depth_curve(o);
-    const double truth = true_rate(r);
+    const double truth = r.true_rate_bpm();
     BreathOptions strict;
     strict.spectrum_alone_false_alarm = 0;  // the breath count must confirm
     const BreathSummary a = analyse_breaths(r.curve), b = analyse_breaths(r.curve, strict);
-    for (const BreathSummary* s : {&a, &b})
-      if (s->rr_bpm) EXPECT_NEAR(*s->rr_bpm, truth, 1.0) << "seed " << seed;
+    for (const BreathSummary* s : {&a, &b}) {
+      if (s->rr_bpm) {
+        EXPECT_NEAR(*s->rr_bpm, truth, 1.0) << "seed " << seed;
+      }
+    }
     with += a.rr_bpm.has_value();
     without += b.rr_bpm.has_value();
     spectrum += a.rr_source == "spectrum";
@@ -130,8 +120,10 @@ TEST(ChestDepthAnalysis, PostureDriftIsNotTakenForTheFundamental) {
     const sim::ChestDepthCurve r = sim::chest_depth_curve(o);
     const BreathSummary s = analyse_breaths(r.curve);
     ASSERT_TRUE(s.spectral.rate_bpm.has_value()) << "seed " << seed;
-    EXPECT_NEAR(*s.spectral.rate_bpm, true_rate(r), 1.0) << "seed " << seed;
-    if (s.rr_bpm) EXPECT_NEAR(*s.rr_bpm, true_rate(r), 1.0) << "seed " << seed;
+    EXPECT_NEAR(*s.spectral.rate_bpm, r.true_rate_bpm(), 1.0) << "seed " << seed;
+    if (s.rr_bpm) {
+      EXPECT_NEAR(*s.rr_bpm, r.true_rate_bpm(), 1.0) << "seed " << seed;
+    }
   }
 }
 

@@ -1,0 +1,104 @@
+// Not a Google Benchmark: the respiratory rate on many D435-like chest-depth
+// curves (sim/chest_depth.h), as the held-out recordings of issue 11 are: an
+// adult paced at 10 and 15 /min, 65 s at 15 fps, at several distances. Per
+// distance: rates within 1 /min of the truth (eq. 4 over the true breaths),
+// wrong rates, nulls, and what a plain periodogram's top peak gives.
+// --no-breathing keeps the noise and drift but not the breath (Vt 1 µL): every
+// rate given is then wrong.
+//
+// usage: chest_depth_rates [--seeds N] [--distances 1,2,2.5,3] [--no-breathing]
+#include <unsupported/Eigen/FFT>
+
+#include <cmath>
+#include <complex>
+#include <cstdio>
+#include <cstdlib>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "breath/breath_analysis.h"
+#include "sim/chest_depth.h"
+
+using namespace breathcam;
+
+namespace {
+
+// The top peak of the mean-removed curve's periodogram in 4–150 /min.
+double plain_periodogram_bpm(const std::vector<VolumeSample>& c) {
+  const int n = static_cast<int>(c.size());
+  const double dt = (c.back().t_s - c.front().t_s) / (n - 1);
+  double m = 0;
+  for (const VolumeSample& s : c) m += s.volume_ml / n;
+  int nfft = 1;
+  while (nfft < 8 * n) nfft *= 2;
+  std::vector<double> in(nfft, 0.0);
+  for (int i = 0; i < n; ++i) in[i] = c[i].volume_ml - m;
+  Eigen::FFT<double> fft;
+  std::vector<std::complex<double>> X;
+  fft.fwd(X, in);
+  const double df = 1 / (nfft * dt);
+  int best = -1;
+  for (int k = static_cast<int>(std::ceil(4 / 60.0 / df)); k <= 2.5 / df && k < nfft / 2; ++k)
+    if (best < 0 || std::norm(X[k]) > std::norm(X[best])) best = k;
+  return 60 * best * df;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int seeds = 20;
+  std::vector<double> distances = {1, 2, 2.5, 3};
+  bool breathing = true;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--seeds" && i + 1 < argc) {
+      seeds = std::atoi(argv[++i]);
+    } else if (a == "--distances" && i + 1 < argc) {
+      distances.clear();
+      std::stringstream ss(argv[++i]);
+      for (std::string d; std::getline(ss, d, ',');) distances.push_back(std::atof(d.c_str()));
+    } else if (a == "--no-breathing") {
+      breathing = false;
+    } else {
+      std::fprintf(stderr,
+                   "usage: chest_depth_rates [--seeds N] [--distances 1,2,2.5,3] "
+                   "[--no-breathing]\n");
+      return a == "--help" ? 0 : 2;
+    }
+  }
+  std::printf(
+      "Chest-depth curves (sim::chest_depth_curve defaults), 10 and 15 /min × %d seeds "
+      "per distance%s.\n\n",
+      seeds, breathing ? "" : ", no breathing (Vt 1 µL): every rate given is wrong");
+  std::printf(
+      "| distance | per-sample SNR | right (±1 /min) | wrong | null | plain periodogram right |\n");
+  std::printf("|---|---|---|---|---|---|\n");
+  for (double d : distances) {
+    int right = 0, wrong = 0, none = 0, plain = 0;
+    double snr = 0;
+    for (double rr : {10.0, 15.0})
+      for (int s = 0; s < seeds; ++s) {
+        sim::ChestDepthOptions o;
+        o.distance_m = d;
+        o.rr_bpm = rr;
+        if (!breathing) o.vt_ml = 1e-3;
+        o.seed = static_cast<uint64_t>(7000 + 10 * s + (rr == 10 ? 1 : 2) + 1000 * d);
+        const sim::ChestDepthCurve r = sim::chest_depth_curve(o);
+        const double truth = r.true_rate_bpm();
+        const BreathSummary b = analyse_breaths(r.curve);
+        snr += r.snr() / (2 * seeds);
+        plain += breathing && std::abs(plain_periodogram_bpm(r.curve) - truth) <= 1;
+        if (!b.rr_bpm)
+          ++none;
+        else if (breathing && std::abs(*b.rr_bpm - truth) <= 1)
+          ++right;
+        else
+          ++wrong;
+      }
+    std::printf("| %g m | %.2f | %d | %d | %d | %s |\n", d, snr, right, wrong, none,
+                breathing ? std::to_string(plain).c_str() : "–");
+    std::fflush(stdout);
+  }
+  return 0;
+}

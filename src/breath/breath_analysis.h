@@ -49,6 +49,16 @@ struct BreathOptions {
   /// beyond doubt; a harmonic taken for the rate would show its fundamental.
   double spectrum_alone_false_alarm = 1e-6;
   double spectrum_alone_subharmonic = 1e-2;
+  /// …or when the rhythm stands out of the curve's own noise, whatever its
+  /// colour (the fitted white + power-law background), this unlikely by chance.
+  double spectrum_alone_coloured_false_alarm = 1e-3;
+  /// A rhythm that could be the curve's own noise (of the fitted colour) with
+  /// this chance or more gives no rate from the spectrum alone, and halves
+  /// the quality of breaths that agree with it: posture drift and sway make
+  /// wobbles at 4–8 /min that stand far above the white floor, and that a
+  /// detection judged against the white noise takes for clear breaths
+  /// (docs/breath.md, "Drift alone"). 1: off.
+  double max_coloured_false_alarm = 0.3;
   /// Clear breaths whose count differs from a robust rhythm's by more than
   /// this share, with no pause among them, are not trusted either (split by
   /// drift or merged).

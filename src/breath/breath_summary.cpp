@@ -75,10 +75,15 @@ void summarise(BreathSummary& r, const std::vector<double>& swing, double smooth
         count_matches(expected / k))
       agree = true, harmonic_of_breaths = k;
   const double q = r.detection_snr * r.detection_snr;
+  // A rhythm that does not stand out of the curve's own noise (its fitted
+  // white + power-law spectrum) may be drift or sway that the breath
+  // detection, judged against the white noise alone, takes for breaths.
+  const bool drift_like =
+      r.spectral.searched && r.spectral.coloured_false_alarm > o.max_coloured_false_alarm;
   // Halved without the rhythm's confirmation, unless the curve is too short
-  // to have one.
+  // to have one, and halved again for a rhythm that may be drift.
   r.quality = (q / (q + o.quality_half_snr * o.quality_half_snr)) *
-              (agree || !r.spectral.searched ? 1.0 : 0.5);
+              (agree || !r.spectral.searched ? 1.0 : 0.5) * (drift_like ? 0.5 : 1.0);
   // Clear breaths far from a robust rhythm's count with no pause among them
   // were split (drift, a posture change) or merged: not trusted either.
   const double md = d.empty() ? 0 : median(d);
@@ -96,10 +101,15 @@ void summarise(BreathSummary& r, const std::vector<double>& swing, double smooth
     // The rhythm alone, when it is unambiguous and the breaths found with it
     // come near its count (a harmonic taken for the rate leaves far fewer).
     const double n_expected = (t_last - t_first) * (spectral ? *spectral : 0) / 60;
-    const bool beyond_doubt = r.spectral.false_alarm <= o.spectrum_alone_false_alarm &&
-                              r.spectral.subharmonic_false_alarm >= o.spectrum_alone_subharmonic;
-    if (spectral && r.spectral.robust &&
-        (n >= o.spectrum_min_breath_share * n_expected || beyond_doubt)) {
+    const bool no_subharmonic = r.spectral.subharmonic_false_alarm >= o.spectrum_alone_subharmonic;
+    const bool beyond_doubt =
+        r.spectral.false_alarm <= o.spectrum_alone_false_alarm && no_subharmonic;
+    const bool out_of_its_noise =
+        r.spectral.coloured_false_alarm <= o.spectrum_alone_coloured_false_alarm && no_subharmonic;
+    // Whatever it stands against the white floor, a rhythm alone must also
+    // stand out of the curve's own noise, drift included.
+    if (spectral && !drift_like && r.spectral.robust &&
+        (n >= o.spectrum_min_breath_share * n_expected || beyond_doubt || out_of_its_noise)) {
       r.rr_bpm = *spectral;
       r.rr_source = "spectrum";
       if (contradicted) {
@@ -120,7 +130,7 @@ void summarise(BreathSummary& r, const std::vector<double>& swing, double smooth
               "reported (the breaths are marked, unconfirmed)",
               *spectral));
       return;
-    } else if (contradicted) {
+    } else if (contradicted && !drift_like) {
       r.warnings.push_back(
           fmt("%.0f clear breaths between the first and last peak where the curve's rhythm "
               "(%.1f /min) has ",
@@ -130,8 +140,14 @@ void summarise(BreathSummary& r, const std::vector<double>& swing, double smooth
       r.warnings.push_back(
           "the curve does not clearly show breathing: " + found +
           fmt(" (noise %.2f mL rms a sample), ", r.noise_ml) +
-          (spectral ? fmt("and a rhythm at %.1f /min too faint to report alone", *spectral)
-                    : "and no significant rhythm: " + r.spectral.note));
+          (!spectral ? "and no significant rhythm: " + r.spectral.note
+           : drift_like
+               ? fmt("and a rhythm at %.1f /min no stronger than its own drift and noise ",
+                     *spectral) +
+                     fmt("would make by chance (false-alarm chance %.2g against their fitted "
+                         "spectrum)",
+                         r.spectral.coloured_false_alarm)
+               : fmt("and a rhythm at %.1f /min too faint to report alone", *spectral)));
     }
     r.breaths.clear();
     return;
@@ -191,6 +207,12 @@ void summarise(BreathSummary& r, const std::vector<double>& swing, double smooth
     }
   }
   if (r.vt_ml && r.rr_bpm) r.minute_volume_l_min = *r.vt_ml * *r.rr_bpm / 1000;
+  if (drift_like)
+    r.warnings.push_back(
+        fmt("the curve's strongest rhythm (%.1f /min) does not stand out of its own drift and "
+            "noise (false-alarm chance %.2g against their fitted spectrum): the breaths may be "
+            "drift or sway; quality halved",
+            spectral ? *spectral : r.spectral.peak_bpm, r.spectral.coloured_false_alarm));
   if (r.quality < 0.5)
     r.warnings.push_back(
         fmt("low quality %.2f: breaths at %.1f σ of the smoothed noise", r.quality,

@@ -188,13 +188,14 @@ RateEstimate estimate_rate(const std::vector<VolumeSample>& curve, const RateOpt
   r.significance = power(kp) / white;
   r.false_alarm = harmonic_false_alarm(kp, white_floor);
   r.contrast = power(kp) / noise_power(kp);
+  r.coloured_false_alarm = harmonic_false_alarm(kp, coloured);
   const int kr = strongest_rhythm(k_lo, k_hi);
   if (kr < 0) {
     r.note = fmt("no clear breathing rhythm: the strongest rate (%.1f /min) could be noise "
                  "(false-alarm chance %.2g",
                  r.peak_bpm, r.false_alarm) +
              fmt(" against white noise, %.2g against the curve's own noise colour",
-                 harmonic_false_alarm(kp, coloured)) +
+                 r.coloured_false_alarm) +
              fmt(", %.1f × the power around it)", r.contrast);
     return r;
   }
@@ -264,6 +265,7 @@ RateEstimate estimate_rate(const std::vector<VolumeSample>& curve, const RateOpt
   r.significance = power(kp) / white;
   r.false_alarm = harmonic_false_alarm(kp, white_floor);
   r.contrast = power(kp) / noise_power(kp);
+  r.coloured_false_alarm = harmonic_false_alarm(kp, coloured);
   r.robust = r.false_alarm <= o.max_false_alarm_alone &&
              harmonic_false_alarm(kp, noise_power) <= o.max_false_alarm_alone;
   // Unambiguous too: no other rhythm (away from this one's spread and its

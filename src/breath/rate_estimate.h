@@ -45,7 +45,10 @@ struct RateEstimate {
   /// (sample_noise_sigma) would have there.
   double significance = 0;
   double false_alarm = 1;  ///< chance of a peak this high from that noise alone, in the band
-  double contrast = 0;     ///< the peak's power ÷ the median power within ±60 % of its rate
+  /// The same chance against the fitted noise background (white + power law)
+  /// instead of the white floor: drift and sway as noise too.
+  double coloured_false_alarm = 1;
+  double contrast = 0;  ///< the peak's power ÷ the median power within ±60 % of its rate
   /// The peak is significant to max_false_alarm_alone against both the
   /// white floor and the median power around it (as noise of any colour
   /// would have there): enough to report the rate from the spectrum alone.

@@ -91,6 +91,7 @@ TEST(ChestDepthAnalysis, ARhythmBeyondDoubtGivesTheRateAlone) {
     const double truth = r.true_rate_bpm();
     BreathOptions strict;
     strict.spectrum_alone_false_alarm = 0;  // the breath count must confirm
+    strict.spectrum_alone_coloured_false_alarm = 0;
     const BreathSummary a = analyse_breaths(r.curve), b = analyse_breaths(r.curve, strict);
     for (const BreathSummary* s : {&a, &b}) {
       if (s->rr_bpm) {
@@ -125,6 +126,32 @@ TEST(ChestDepthAnalysis, PostureDriftIsNotTakenForTheFundamental) {
       EXPECT_NEAR(*s.rr_bpm, r.true_rate_bpm(), 1.0) << "seed " << seed;
     }
   }
+}
+
+// No breathing at all at 1 m: the posture drift (1.5 mm, five times the
+// camera's noise there) wobbles at 4–8 /min far above the white floor. Such
+// a rhythm does not stand out of the curve's fitted noise background, so it
+// never gives a rate from the spectrum alone, and "breaths" that agree with
+// it come with a low quality and a warning (they once gave rates of quality
+// up to 0.98 on 79 of 80 such curves: docs/breath.md, "Drift alone").
+TEST(ChestDepthAnalysis, DriftAloneIsNoConfidentRate) {
+  int given = 0;
+  for (uint64_t seed = 6100; seed < 6110; ++seed) {
+    sim::ChestDepthOptions o;
+    o.distance_m = 1;
+    o.vt_ml = 1e-3;  // the noise and drift of a breathing curve, no breath
+    o.seed = seed;
+    const BreathSummary s = analyse_breaths(sim::chest_depth_curve(o).curve);
+    EXPECT_LT(s.quality, 0.5) << "seed " << seed;
+    if (!s.rr_bpm) continue;
+    ++given;
+    EXPECT_EQ(s.rr_source, "breaths") << "seed " << seed;
+    bool warned = false;
+    for (const auto& w : s.warnings)
+      warned = warned || w.find("drift or sway") != std::string::npos;
+    EXPECT_TRUE(warned) << "seed " << seed;
+  }
+  std::printf("1 m, no breathing: %d of 10 rates, all of low quality\n", given);
 }
 
 }  // namespace

@@ -180,10 +180,11 @@ void BreathMonitor::analyse(std::vector<MonitorEvent>& out, bool final) {
   if (recent.size() < 8) return;
   BreathOptions live = o_.breath;
   live.fit.enabled = false;
-  // Not the drift gate: a 30 s window that holds a pause and the breaths
-  // after it spreads their power so broadly that the fitted background takes
-  // it for drift, and breathing that resumes would be confirmed seconds late
-  // (docs/breath.md, "Drift alone").
+  // Not the drift test: a 30 s window's fitted background is loose (a pause
+  // and the breaths after it spread their power broadly), and with the test
+  // a breathing chest-depth curve at 1 m raised a false apnea alarm (1 of 10)
+  // while curves of drift alone were alarmed no more often (7 of 10, 6
+  // without): docs/breath.md, "Drift alone".
   live.max_coloured_false_alarm = 1;
   const BreathSummary r = analyse_breaths(recent, live);
   std::vector<double> periods;

@@ -80,6 +80,12 @@ void summarise(BreathSummary& r, const std::vector<double>& swing, double smooth
   // detection, judged against the white noise alone, takes for breaths.
   const bool drift_like =
       r.spectral.searched && r.spectral.coloured_false_alarm > o.max_coloured_false_alarm;
+  auto drift_note = [&] {
+    return fmt(
+        "does not stand out of its own drift and noise (false-alarm chance %.2g against their "
+        "fitted spectrum)",
+        r.spectral.coloured_false_alarm);
+  };
   // Halved without the rhythm's confirmation, unless the curve is too short
   // to have one, and halved again for a rhythm that may be drift.
   r.quality = (q / (q + o.quality_half_snr * o.quality_half_snr)) *
@@ -140,14 +146,9 @@ void summarise(BreathSummary& r, const std::vector<double>& swing, double smooth
       r.warnings.push_back(
           "the curve does not clearly show breathing: " + found +
           fmt(" (noise %.2f mL rms a sample), ", r.noise_ml) +
-          (!spectral ? "and no significant rhythm: " + r.spectral.note
-           : drift_like
-               ? fmt("and a rhythm at %.1f /min no stronger than its own drift and noise ",
-                     *spectral) +
-                     fmt("would make by chance (false-alarm chance %.2g against their fitted "
-                         "spectrum)",
-                         r.spectral.coloured_false_alarm)
-               : fmt("and a rhythm at %.1f /min too faint to report alone", *spectral)));
+          (!spectral    ? "and no significant rhythm: " + r.spectral.note
+           : drift_like ? fmt("and a rhythm at %.1f /min that ", *spectral) + drift_note()
+                        : fmt("and a rhythm at %.1f /min too faint to report alone", *spectral)));
     }
     r.breaths.clear();
     return;
@@ -208,11 +209,9 @@ void summarise(BreathSummary& r, const std::vector<double>& swing, double smooth
   }
   if (r.vt_ml && r.rr_bpm) r.minute_volume_l_min = *r.vt_ml * *r.rr_bpm / 1000;
   if (drift_like)
-    r.warnings.push_back(
-        fmt("the curve's strongest rhythm (%.1f /min) does not stand out of its own drift and "
-            "noise (false-alarm chance %.2g against their fitted spectrum): the breaths may be "
-            "drift or sway; quality halved",
-            spectral ? *spectral : r.spectral.peak_bpm, r.spectral.coloured_false_alarm));
+    r.warnings.push_back(fmt("the curve's strongest rhythm (%.1f /min) ",
+                             spectral ? *spectral : r.spectral.peak_bpm) +
+                         drift_note() + ": the breaths may be drift or sway; quality halved");
   if (r.quality < 0.5)
     r.warnings.push_back(
         fmt("low quality %.2f: breaths at %.1f σ of the smoothed noise", r.quality,

@@ -182,9 +182,11 @@ CameraCalibration calibrate_camera(const CameraInfo& info, const Accumulator& ac
     img.emplace_back(static_cast<float>(px[k].x()), static_cast<float>(px[k].y()));
   }
   const cv::Mat Kcv = (cv::Mat_<double>(3, 3) << K.fx, 0, K.cx, 0, K.fy, K.cy, 0, 0, 1);
-  cv::Mat dist = cv::Mat::zeros(1, 5, CV_64F);
+  cv::Mat dist =
+      cv::Mat::zeros(1, K.distortion ? static_cast<int>(K.distortion->size()) : 5, CV_64F);
   if (K.distortion)
-    for (int i = 0; i < 5; ++i) dist.at<double>(i) = (*K.distortion)[i];
+    for (size_t i = 0; i < K.distortion->size(); ++i)
+      dist.at<double>(static_cast<int>(i)) = (*K.distortion)[i];
   cv::Mat rvec, tvec;
   if (!cv::solvePnP(obj, img, Kcv, dist, rvec, tvec, false, cv::SOLVEPNP_IPPE))
     throw Error(cam + ": cannot estimate the board pose from " + std::to_string(ids.size()) +

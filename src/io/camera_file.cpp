@@ -28,12 +28,15 @@ Intrinsics intrinsics_from_json(const json& j, const std::string& file, const st
     fail(file, "field '" + prefix + "intrinsic_matrix' has non-positive focal length");
   if (j.contains("distortion") && !j["distortion"].is_null()) {
     const auto d = get_numbers(j, "distortion", file, -1, prefix);
-    if (d.size() > 5)
-      fail(file, "field '" + prefix + "distortion' has " + std::to_string(d.size()) +
-                     " coefficients; at most 5 (k1, k2, p1, p2, k3) are supported");
-    std::array<double, 5> c{0, 0, 0, 0, 0};
-    for (size_t i = 0; i < d.size(); ++i) c[i] = d[i];
-    in.distortion = c;
+    const size_t n = d.size();
+    if (n != 4 && n != 5 && n != 8 && n != 12 && n != 14)
+      fail(file, "field '" + prefix + "distortion' has " + std::to_string(n) +
+                     " coefficients; OpenCV's forms have 4, 5, 8, 12 or 14 (k1, k2, p1, p2[, "
+                     "k3[, k4, k5, k6[, s1…s4[, τx, τy]]]])");
+    if (n == 14 && (d[12] != 0 || d[13] != 0))
+      fail(file, "field '" + prefix +
+                     "distortion' has a tilted sensor (τx, τy non-zero), which is not supported");
+    in.distortion = d;
   }
   return in;
 }

@@ -26,6 +26,12 @@ class FrameSource {
   virtual std::optional<Frame> next() = 0;
   /// Frames in the whole stream, when known in advance (else -1); for progress.
   virtual int64_t size_hint() const { return -1; }
+  /// What the source noticed while reading so far (a recording cut short,
+  /// frames out of order), each naming the file; empty for most sources.
+  virtual const std::vector<std::string>& warnings() const {
+    static const std::vector<std::string> none;
+    return none;
+  }
 };
 
 /// Merges per-camera timestamp lists into one capture-time order.

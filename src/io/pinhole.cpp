@@ -6,11 +6,16 @@
 namespace breathcam {
 
 namespace {
-Eigen::Vector2d distort(const std::array<double, 5>& k, double x, double y) {
-  const double r2 = x * x + y * y;
-  const double radial = 1 + k[0] * r2 + k[1] * r2 * r2 + k[4] * r2 * r2 * r2;
-  return {x * radial + 2 * k[2] * x * y + k[3] * (r2 + 2 * x * x),
-          y * radial + k[2] * (r2 + 2 * y * y) + 2 * k[3] * x * y};
+// OpenCV's model (cv::projectPoints) without the tilt: radial k1–k3 over
+// k4–k6 (the rational model), tangential p1, p2, thin prism s1–s4.
+// Tilted sensors (τx, τy ≠ 0) are refused when the intrinsics are read.
+Eigen::Vector2d distort(const std::vector<double>& d, double x, double y) {
+  auto k = [&](size_t i) { return i < d.size() ? d[i] : 0.0; };
+  const double r2 = x * x + y * y, r4 = r2 * r2, r6 = r4 * r2;
+  const double radial =
+      (1 + k(0) * r2 + k(1) * r4 + k(4) * r6) / (1 + k(5) * r2 + k(6) * r4 + k(7) * r6);
+  return {x * radial + 2 * k(2) * x * y + k(3) * (r2 + 2 * x * x) + k(8) * r2 + k(9) * r4,
+          y * radial + k(2) * (r2 + 2 * y * y) + 2 * k(3) * x * y + k(10) * r2 + k(11) * r4};
 }
 }  // namespace
 

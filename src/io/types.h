@@ -19,8 +19,10 @@ struct Intrinsics {
   int width = 0;   ///< pixels
   int height = 0;  ///< pixels
   double fx = 0, fy = 0, cx = 0, cy = 0;
-  /// OpenCV order k1, k2, p1, p2, k3; std::nullopt when the file has none.
-  std::optional<std::array<double, 5>> distortion;
+  /// OpenCV's order and lengths: 4, 5, 8, 12 or 14 coefficients, k1, k2, p1,
+  /// p2[, k3[, k4, k5, k6[, s1…s4[, τx, τy]]]] (8: the rational model of
+  /// Azure Kinect and Orbbec Femto cameras); std::nullopt when there is none.
+  std::optional<std::vector<double>> distortion;
 };
 
 /// uint16 depth image: millimetres along the optical axis, 0 = no measurement.

@@ -67,11 +67,28 @@ TEST(IntrinsicsFile, RoundTripWithAndWithoutDistortion) {
   EXPECT_DOUBLE_EQ(r.fx, in.fx);
   EXPECT_DOUBLE_EQ(r.cy, in.cy);
   EXPECT_FALSE(r.distortion.has_value());
-  in.distortion = std::array<double, 5>{0.09, -0.27, 0.001, -0.002, 0.1};
+  in.distortion = std::vector<double>{0.09, -0.27, 0.001, -0.002, 0.1};
   write_intrinsics(dir / "b.json", in);
   r = read_intrinsics(dir / "b.json");
   ASSERT_TRUE(r.distortion.has_value());
   EXPECT_DOUBLE_EQ((*r.distortion)[4], 0.1);
+  // The rational model's 8 coefficients come back as 8.
+  in.distortion = std::vector<double>{0.54, -0.03, 0.0004, -0.0002, -0.0017, 0.88, 0.13, -0.01};
+  write_intrinsics(dir / "c.json", in);
+  r = read_intrinsics(dir / "c.json");
+  ASSERT_TRUE(r.distortion.has_value());
+  EXPECT_EQ(*r.distortion, *in.distortion);
+}
+
+TEST(IntrinsicsFile, RefusesDistortionOpenCvCannotMean) {
+  TempDir dir;
+  const std::string head =
+      R"({"width": 640, "height": 480, "intrinsic_matrix": [500, 0, 0, 0, 501, 0, 320, 240, 1], )";
+  write_text(dir / "i.json", head + R"("distortion": [0.1, 0.2, 0.0, 0.0, 0.1, 0.2]})");
+  expect_error([&] { read_intrinsics(dir / "i.json"); }, {"i.json", "6 coefficients", "4, 5, 8"});
+  write_text(dir / "i.json",
+             head + R"("distortion": [0.1, 0.2, 0, 0, 0.1, 0, 0, 0, 0, 0, 0, 0, 0.01, 0]})");
+  expect_error([&] { read_intrinsics(dir / "i.json"); }, {"i.json", "tilted"});
 }
 
 TEST(IntrinsicsFile, ReadsOpen3dColumnMajorMatrix) {

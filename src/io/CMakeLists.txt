@@ -11,7 +11,8 @@ add_library(breathcam_io
   volume_csv.cpp
   atomic_write.cpp
   pinhole.cpp
-  text_file.cpp)
+  text_file.cpp
+  recording.cpp)
 add_library(breathcam::io ALIAS breathcam_io)
 target_include_directories(breathcam_io PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(breathcam_io

@@ -13,6 +13,7 @@ packages=(
   libpng-dev
   libcpp-httplib-dev
   libceres-dev
+  libavformat-dev libavcodec-dev libavutil-dev ffmpeg
   chromium
 )
 

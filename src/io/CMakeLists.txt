@@ -12,9 +12,14 @@ add_library(breathcam_io
   atomic_write.cpp
   pinhole.cpp
   text_file.cpp
-  recording.cpp)
+  recording.cpp
+  k4a_calibration.cpp
+  mkv_recording.cpp)
 add_library(breathcam::io ALIAS breathcam_io)
 target_include_directories(breathcam_io PUBLIC ${PROJECT_SOURCE_DIR}/src)
+# FFmpeg's demuxer for the Azure Kinect's Matroska recordings (io/mkv_recording.h).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(FFMPEG REQUIRED IMPORTED_TARGET GLOBAL libavformat libavcodec libavutil)
 target_link_libraries(breathcam_io
   PUBLIC Eigen3::Eigen
-  PRIVATE nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs)
+  PRIVATE nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs PkgConfig::FFMPEG)

@@ -12,7 +12,7 @@ endfunction()
 
 breathcam_test(io_tests
   SOURCES io/frame_index_test.cpp io/png_test.cpp io/json_files_test.cpp io/session_test.cpp io/pinhole_test.cpp
-          io/volume_csv_test.cpp io/mkv_recording_test.cpp
+          io/volume_csv_test.cpp io/mkv_recording_test.cpp io/recording_session_test.cpp
   LIBS breathcam::io opencv_core opencv_imgcodecs opencv_calib3d PkgConfig::FFMPEG)
 # Recordings that real cameras wrote (../shared/fixtures/README.md); tests skip where absent.
 target_compile_definitions(io_tests PRIVATE

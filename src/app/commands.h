@@ -12,5 +12,6 @@ void add_validate_command(CLI::App& app);
 void add_demo_command(CLI::App& app);
 void add_monitor_command(CLI::App& app);
 void add_analyse_command(CLI::App& app);
+void add_import_command(CLI::App& app);
 
 }  // namespace breathcam::app

@@ -48,6 +48,7 @@ int main(int argc, char** argv) {
   breathcam::app::add_demo_command(app);
   breathcam::app::add_monitor_command(app);
   breathcam::app::add_analyse_command(app);
+  breathcam::app::add_import_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

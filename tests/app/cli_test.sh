@@ -108,6 +108,24 @@ check monitor-poisson 1 "only --method heightfield" -- "$bin" monitor "$dir/mon/
 # The simulator streaming an apnea (from t = 20 s): the alarm, timestamped, in the log.
 check monitor-sim-apnea 0 "ALARM apnea" -- "$bin" monitor sim:apnea --duration 28 --fps 15 --apnea-s 5 --roi $roi10 --events "$dir/apnea.jsonl"
 grep -q '"type":"alarm_raised","t_s":2[0-9.]*,"alarm":"apnea"' "$dir/apnea.jsonl" && echo "ok   monitor-apnea-event" || { echo "FAIL monitor-apnea-event"; grep alarm "$dir/apnea.jsonl" | head -3; fail=1; }
+# import: a recording a real Azure Kinect wrote (../shared/fixtures), as a session folder.
+fixtures="$(cd "$(dirname "$0")/../../.." && pwd)/shared/fixtures"
+mkv="$fixtures/azure-kinect/recording.mkv"
+if [ -f "$mkv" ]; then
+  check import-mkv 0 "wrote .*1 camera, 1 frames" -- "$bin" import "$mkv" -o "$dir/imp"
+  check import-inspect 0 "recording 640×576  504.6/504.7 .* yes .*165–3690" -- "$bin" inspect "$dir/imp" --all-frames
+  check import-exists 1 "pass --force" -- "$bin" import "$mkv" -o "$dir/imp"
+  check import-same-name 1 "like another recording's" -- "$bin" import "$mkv" "$mkv" -o "$dir/imp2"
+  check import-two-cameras 0 "2 cameras, 2 frames (left 1, right 1)" -- "$bin" import "$mkv" "$mkv" --camera left --camera right -o "$dir/imp2"
+  check import-bad-offset 1 "expected CAMERA=SECONDS" -- "$bin" import "$mkv" --offset cam1 -o "$dir/imp3"
+  check import-offset-unknown 1 "no recording's camera is named \"cam9\"" -- "$bin" import "$mkv" --offset cam9=0.1 -o "$dir/imp3"
+  printf 'not a recording' > "$dir/fake.mkv"
+  check import-not-mkv 1 "fake.mkv: cannot be read" -- "$bin" import "$dir/fake.mkv" -o "$dir/imp3"
+  check import-unknown-ext 1 "is not a recording breathcam reads" -- "$bin" import "$dir/sine.csv" -o "$dir/imp3"
+  ls -d "$dir"/imp3* > /dev/null 2>&1 && { echo "FAIL import-no-partial"; fail=1; } || echo "ok   import-no-partial"
+else
+  echo "skip import: $mkv is absent"
+fi
 check out-exists 1 "pass --force" -- "$bin" simulate --preset paper-table1 --experiments 14 --duration 0.2 --out "$dir/sim"
 check unknown-preset 1 "unknown preset" -- "$bin" simulate --preset nope --out "$dir/x"
 check bad-flag nonzero "not in range" -- "$bin" simulate --preset paper-table1 --out "$dir/y" --cameras 0

@@ -30,3 +30,10 @@ target_link_libraries(volume_accuracy PRIVATE breathcam::volume breathcam::sim)
 add_executable(chest_depth_rates chest_depth_rates.cpp)
 target_include_directories(chest_depth_rates PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(chest_depth_rates PRIVATE breathcam::breath breathcam::sim)
+
+# Reading speed of vendors' recordings (issue 14).
+add_executable(recording_bench recording_bench.cpp)
+target_include_directories(recording_bench PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/tests)
+target_compile_definitions(recording_bench PRIVATE
+  BREATHCAM_FIXTURES_DIR="${PROJECT_SOURCE_DIR}/../shared/fixtures")
+target_link_libraries(recording_bench PRIVATE breathcam::io PkgConfig::FFMPEG benchmark::benchmark benchmark::benchmark_main)

@@ -7,6 +7,7 @@
 
 #include "app/commands.h"
 #include "io/error.h"
+#include "io/frame_memory.h"
 
 namespace {
 
@@ -36,6 +37,7 @@ int parse_error(const CLI::App& app, const CLI::ParseError& e) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  breathcam::keep_frames_on_heap();
   CLI::App app{
       "breathcam: breathing measured by depth cameras (RR, tidal volume, inspiratory time)"};
   app.set_version_flag("--version", "breathcam 0.1.0");

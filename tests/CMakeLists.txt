@@ -32,7 +32,10 @@ breathcam_test(sim_tests
   LIBS breathcam::sim breathcam::calib)
 
 # The command line, end to end (exit codes and messages).
-add_test(NAME cli.end_to_end COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_test.sh $<TARGET_FILE:breathcam>)
+add_executable(session_to_mkv io/session_to_mkv.cpp)
+target_include_directories(session_to_mkv PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(session_to_mkv PRIVATE breathcam::io)
+add_test(NAME cli.end_to_end COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_test.sh $<TARGET_FILE:breathcam> $<TARGET_FILE:session_to_mkv>)
 
 breathcam_test(volume_tests
   SOURCES volume/heightfield_test.cpp volume/auto_roi_test.cpp volume/poisson_volume_test.cpp

@@ -3,10 +3,10 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <map>
 #include <random>
 
 #include "app/commands.h"
+#include "app/recording_flags.h"
 #include "io/error.h"
 #include "io/recording_session.h"
 #include "io/session_writer.h"
@@ -20,36 +20,15 @@ namespace {
 struct ImportArgs {
   std::vector<std::string> recordings;
   std::string out;
-  std::vector<std::string> cameras;
-  std::vector<std::string> offsets;  // CAM=SECONDS
+  RecordingFlags flags;
   bool no_ir = false;
   bool force = false;
 };
 
-std::map<std::string, double> parse_offsets(const std::vector<std::string>& items) {
-  std::map<std::string, double> out;
-  for (const std::string& s : items) {
-    const size_t eq = s.find('=');
-    double v = 0;
-    size_t used = 0;
-    try {
-      if (eq != std::string::npos) v = std::stod(s.substr(eq + 1), &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (eq == std::string::npos || eq == 0 || used == 0 || used != s.size() - eq - 1)
-      throw Error("--offset \"" + s + "\": expected CAMERA=SECONDS, e.g. cam1=0.033");
-    out[s.substr(0, eq)] = v;
-  }
-  return out;
-}
-
 void run(const ImportArgs& a) {
   if (fs::exists(a.out) && !(fs::is_directory(a.out) && fs::is_empty(a.out)) && !a.force)
     throw Error(a.out + ": exists; choose another -o or pass --force to replace it");
-  RecordingSessionOptions o;
-  o.camera_names = a.cameras;
-  o.offsets_s = parse_offsets(a.offsets);
+  RecordingSessionOptions o = recording_options(a.flags);
   o.load_ir = !a.no_ir;
   std::unique_ptr<FrameSource> source = open_recordings(a.recordings, o);
 
@@ -119,11 +98,7 @@ void add_import_command(CLI::App& app) {
       ->required()
       ->check(CLI::ExistingFile);
   cmd->add_option("-o,--out", a->out, "Session folder to write")->required();
-  cmd->add_option("--camera", a->cameras,
-                  "Camera names, one per recording in order (default: each file's name)");
-  cmd->add_option("--offset", a->offsets,
-                  "CAM=SECONDS added to a camera's clock after the recordings are aligned by "
-                  "their first frames (repeatable)");
+  add_recording_flags(cmd, a->flags);
   cmd->add_flag("--no-ir", a->no_ir, "Leave the IR images out");
   cmd->add_flag("--force", a->force, "Replace the output folder if it exists");
   cmd->callback([a] { run(*a); });

@@ -1,10 +1,12 @@
 // breathcam process: a session's depth frames → torso volume-time curve,
 // breath analysis, report.json and a plot.
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 
 #include "app/commands.h"
 #include "app/pipeline.h"
+#include "app/recording_flags.h"
 #include "io/camera_file.h"
 #include "io/error.h"
 #include "io/session.h"
@@ -16,32 +18,56 @@ namespace breathcam::app {
 namespace {
 
 struct ProcessArgs {
+  std::vector<std::string> inputs;  // a session folder, or recordings (one per camera)
+  RecordingFlags recording;
   std::string session, rig, out;
   std::vector<double> roi;
   PipelineOptions pipeline;
 };
 
-void run(const ProcessArgs& a) {
-  const Session session = open_session(a.session);
+void run(ProcessArgs a) {
+  const bool recordings = are_recordings(a.inputs);
+  if (!recordings && a.inputs.size() != 1)
+    throw Error(
+        "process: give one session folder, or recording files (.mkv, .bag) only, one "
+        "per camera");
+  if (!recordings && (!a.recording.cameras.empty() || !a.recording.offsets.empty()))
+    throw Error("process: --camera and --offset are for recordings, not a session folder");
+  a.session = a.inputs[0];
+  for (size_t k = 1; k < a.inputs.size(); ++k) a.session += " " + a.inputs[k];
   const Rig rig = read_rig(a.rig);
+  std::optional<Session> session;
+  SourceFactory frames;
+  std::vector<std::string> names;
+  if (recordings) {
+    // Read directly: the same frames and session times as `import` writes.
+    const RecordingSessionOptions ro = recording_options(a.recording);
+    const std::unique_ptr<FrameSource> probe = open_recordings(a.inputs, ro);
+    for (const CameraInfo& c : probe->cameras()) names.push_back(c.name);
+    frames = [inputs = a.inputs, ro] {
+      RecordingSessionOptions depth_only = ro;
+      depth_only.load_ir = false;
+      return open_recordings(inputs, depth_only);
+    };
+  } else {
+    session = open_session(a.session);
+    for (const auto& c : session->cameras) names.push_back(c.name);
+    frames = session_depth_frames(*session);
+  }
   std::optional<Roi> roi;
   std::string roi_from;
   if (!a.roi.empty()) {
     roi = parse_roi_flag(a.roi);
     roi_from = "--roi";
-  } else if (session.roi) {
-    roi = *session.roi;
+  } else if (session && session->roi) {
+    roi = *session->roi;
     roi_from = "session.json";
   }
-  for (const auto& [name, cam] : rig.cameras) {
-    bool in_session = false;
-    for (const auto& c : session.cameras) in_session = in_session || c.name == name;
-    if (!in_session)
-      std::fprintf(stderr, "process: warning: rig camera %s is not in the session; ignored\n",
-                   name.c_str());
-  }
-  PipelineResult r =
-      run_pipeline(session_depth_frames(session), rig, roi, a.pipeline, a.session, a.out);
+  for (const auto& [name, cam] : rig.cameras)
+    if (std::find(names.begin(), names.end(), name) == names.end())
+      std::fprintf(stderr, "process: warning: rig camera %s is not in the %s; ignored\n",
+                   name.c_str(), recordings ? "recordings" : "session");
+  PipelineResult r = run_pipeline(frames, rig, roi, a.pipeline, a.session, a.out);
   if (!roi_from.empty()) r.roi_from = roi_from;
   std::printf("roi (%s): %s  (x %.3f…%.3f, y %.3f…%.3f, z %.3f…%.3f m)\n", r.roi_from.c_str(),
               roi_flag(r.roi).c_str(), r.roi.min.x(), r.roi.max.x(), r.roi.min.y(), r.roi.max.y(),
@@ -58,7 +84,9 @@ void add_process_command(CLI::App& app) {
   auto args = std::make_shared<ProcessArgs>();
   CLI::App* cmd = app.add_subcommand(
       "process", "Turn a session's depth frames into the torso volume-time curve");
-  cmd->add_option("session", args->session, "Session directory")->required();
+  cmd->add_option("session", args->inputs,
+                  "Session directory, or recordings (.mkv, .bag), one per camera")
+      ->required();
   cmd->add_option("--rig", args->rig, "Rig file from `breathcam calibrate`")->required();
   cmd->add_option("-o,--out", args->out,
                   "Output folder (volume.csv, report.json, volume.svg, roi.json)")
@@ -67,6 +95,7 @@ void add_process_command(CLI::App& app) {
                   "Region of interest, world metres: xmin,ymin,zmin,xmax,ymax,zmax")
       ->delimiter(',');
   add_pipeline_flags(cmd, args->pipeline);
+  add_recording_flags(cmd, args->recording);
   cmd->callback([args] { run(*args); });
 }
 

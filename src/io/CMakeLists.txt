@@ -16,7 +16,8 @@ add_library(breathcam_io
   k4a_calibration.cpp
   mkv_recording.cpp
   recording_session.cpp
-  frame_memory.cpp)
+  frame_memory.cpp
+  mkv_writer.cpp)
 add_library(breathcam::io ALIAS breathcam_io)
 target_include_directories(breathcam_io PUBLIC ${PROJECT_SOURCE_DIR}/src)
 # FFmpeg's demuxer for the Azure Kinect's Matroska recordings (io/mkv_recording.h).

@@ -92,4 +92,43 @@ Intrinsics k4a_depth_intrinsics(const std::string& text, const std::string& dept
   fail(source, "the calibration has no depth camera (Location CALIBRATION_CameraLocationD0)");
 }
 
+std::string k4a_depth_mode_for(int width, int height) {
+  for (const auto& m : kModes)
+    if (m.width == width && m.height == height) return m.name;
+  return "";
+}
+
+std::string k4a_calibration_json(const Intrinsics& K) {
+  const std::string mode_name = k4a_depth_mode_for(K.width, K.height);
+  if (mode_name.empty())
+    throw Error("Azure Kinect calibration: no depth mode has a " + std::to_string(K.width) + "×" +
+                std::to_string(K.height) + " image");
+  const DepthModeInfo* mode = nullptr;
+  for (const auto& m : kModes)
+    if (mode_name == m.name) mode = &m;
+  std::vector<double> d(8, 0.0);
+  if (K.distortion) {
+    if (K.distortion->size() > 8)
+      throw Error("Azure Kinect calibration: " + std::to_string(K.distortion->size()) +
+                  " distortion coefficients; the device's model holds 8 (k1–k6, p1, p2)");
+    std::copy(K.distortion->begin(), K.distortion->end(), d.begin());
+  }
+  const double b = mode->binned;
+  detail::json params = detail::json::array();
+  for (double v : {(K.cx + 0.5 + mode->crop_x) / b, (K.cy + 0.5 + mode->crop_y) / b, K.fx / b,
+                   K.fy / b, d[0], d[1], d[4], d[5], d[6], d[7], 0.0, 0.0, d[3], d[2]})
+    params.push_back(v);
+  detail::json cam = {{"Location", "CALIBRATION_CameraLocationD0"},
+                      {"Purpose", "CALIBRATION_CameraPurposeDepth"},
+                      {"SensorWidth", 1024},
+                      {"SensorHeight", 1024},
+                      {"MetricRadius", 1.74},
+                      {"Intrinsics",
+                       {{"ModelType", "CALIBRATION_LensDistortionModelBrownConrady"},
+                        {"ModelParameterCount", 14},
+                        {"ModelParameters", params}}}};
+  detail::json j = {{"CalibrationInformation", {{"Cameras", detail::json::array({cam})}}}};
+  return j.dump(2);
+}
+
 }  // namespace breathcam

@@ -26,4 +26,15 @@ namespace breathcam {
 Intrinsics k4a_depth_intrinsics(const std::string& json_text, const std::string& depth_mode,
                                 const std::string& source);
 
+/// The depth mode whose image is width × height ("NFOV_UNBINNED" for
+/// 640 × 576, …; 1024 × 1024 is WFOV_UNBINNED); empty when none is.
+std::string k4a_depth_mode_for(int width, int height);
+
+/// The inverse of k4a_depth_intrinsics: a calibration.json holding the depth
+/// camera only, whose conversion for the depth mode of the intrinsics' size
+/// gives them back (to a few ulps: the numbers are written as doubles, where
+/// a device stores floats). Distortion of 4, 5 or 8 coefficients (none:
+/// zeros). Errors: no depth mode of that size, 12 or 14 coefficients.
+std::string k4a_calibration_json(const Intrinsics& intrinsics);
+
 }  // namespace breathcam

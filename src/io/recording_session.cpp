@@ -1,6 +1,8 @@
 #include "io/recording_session.h"
 
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <set>
 
@@ -23,6 +25,15 @@ std::unique_ptr<FrameSource> open_one(const std::string& path, const RecordingOp
   fail(path,
        "is not a recording breathcam reads (.mkv from k4arecorder; .bag from the "
        "RealSense Viewer or rs-record)");
+}
+
+// A session time as a frame index holds it (spec §3: decimal seconds, the
+// writer's 9 digits), so that a recording read directly and its imported
+// session give the same times to the bit.
+double on_index_grid(double t) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.9f", t);
+  return std::strtod(buf, nullptr);
 }
 
 // A k-way merge of single-camera sources, each shifted to the session clock.
@@ -63,7 +74,7 @@ class MergedSource : public FrameSource {
     std::optional<Frame> f = std::move(in.head);
     in.head = in.source->next();
     f->camera = best;
-    f->t_s += in.shift_s;
+    f->t_s = on_index_grid(f->t_s + in.shift_s);
     return f;
   }
 

@@ -9,7 +9,8 @@
 /// by its start: its first depth frame is at 0 s of the session, plus the
 /// camera's offset when one is given (`--offset CAM=SECONDS`, e.g. measured
 /// from a common event). Session time t = device time − first device time +
-/// offset.
+/// offset, rounded to the nanosecond as a session's frame index writes it
+/// (so that `import` and reading the recordings directly agree exactly).
 #include <map>
 #include <memory>
 #include <string>

@@ -126,6 +126,28 @@ if [ -f "$mkv" ]; then
 else
   echo "skip import: $mkv is absent"
 fi
+# A round trip through the vendor's format: a simulated Azure Kinect session, each camera
+# written as a k4arecorder-layout MKV (tests/io/session_to_mkv.cpp), processed directly and
+# imported: the same volume.csv to the byte. FFmpeg's Matroska muxer keeps whole milliseconds,
+# so the session's times are put on that grid first; --offset gives each camera its start back.
+to_mkv=${2:-}
+if [ -n "$to_mkv" ]; then
+  "$bin" simulate --preset paper-table1 --experiments 9 --duration 6 --sensor azure-nfov --out "$dir/az" > /dev/null 2>&1
+  "$bin" calibrate "$dir/az/calib" --board "$dir/az/board.json" -o "$dir/az/rig.json" > /dev/null 2>&1
+  offsets=()
+  for c in cam0 cam1; do
+    awk '/^#/ { print; next } { printf "%.3f %s\n", $1, $2 }' "$dir/az/exp09/$c/depth.txt" > "$dir/t.txt" && mv "$dir/t.txt" "$dir/az/exp09/$c/depth.txt"
+    "$to_mkv" "$dir/az/exp09" $c "$dir/az/$c.mkv" > /dev/null
+    offsets+=(--offset "$c=$(awk '!/^#/ { print $1; exit }' "$dir/az/exp09/$c/depth.txt")")
+  done
+  check mkv-process-session 0 "wrote" -- "$bin" process "$dir/az/exp09" --rig "$dir/az/rig.json" -o "$dir/az/out-s"
+  check mkv-process-direct 0 "wrote" -- "$bin" process "$dir/az/cam0.mkv" "$dir/az/cam1.mkv" "${offsets[@]}" --rig "$dir/az/rig.json" -o "$dir/az/out-m"
+  check mkv-import-sim 0 "2 cameras" -- "$bin" import "$dir/az/cam0.mkv" "$dir/az/cam1.mkv" "${offsets[@]}" -o "$dir/az/imp"
+  check mkv-process-imported 0 "wrote" -- "$bin" process "$dir/az/imp" --rig "$dir/az/rig.json" -o "$dir/az/out-i"
+  cmp -s "$dir/az/out-m/volume.csv" "$dir/az/out-i/volume.csv" && echo "ok   mkv-direct-equals-imported" || { echo "FAIL mkv-direct-equals-imported"; fail=1; }
+  cmp -s "$dir/az/out-s/volume.csv" "$dir/az/out-m/volume.csv" && echo "ok   mkv-round-trip-equals-session" || { echo "FAIL mkv-round-trip-equals-session"; diff "$dir/az/out-s/volume.csv" "$dir/az/out-m/volume.csv" | head -3; fail=1; }
+  check process-offset-on-session 1 "for recordings" -- "$bin" process "$dir/az/exp09" --offset cam0=1 --rig "$dir/az/rig.json" -o "$dir/az/out-x"
+fi
 check out-exists 1 "pass --force" -- "$bin" simulate --preset paper-table1 --experiments 14 --duration 0.2 --out "$dir/sim"
 check unknown-preset 1 "unknown preset" -- "$bin" simulate --preset nope --out "$dir/x"
 check bad-flag nonzero "not in range" -- "$bin" simulate --preset paper-table1 --out "$dir/y" --cameras 0

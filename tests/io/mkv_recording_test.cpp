@@ -9,6 +9,7 @@
 
 #include "io/k4a_calibration.h"
 #include "io/mkv_test_writer.h"
+#include "io/mkv_writer.h"
 #include "test_util.h"
 
 namespace breathcam {
@@ -252,6 +253,74 @@ TEST(MkvRecording, WrittenFilesAndBadInput) {
   binned.depth_mode = "NFOV_2X2BINNED";
   test::write_test_mkv(wrong.string(), {binned}, {{0, 0, ramp(640, 576, 0)}}, calib);
   expect_error([&] { open_mkv_recording(wrong.string()); }, {"wrong.mkv", "640×576", "320×288"});
+}
+
+}  // namespace
+}  // namespace breathcam
+
+namespace breathcam {
+namespace {
+
+// The writer's file read back: the same frames, times to the millisecond
+// (FFmpeg's Matroska muxer keeps whole milliseconds), and the intrinsics
+// through the device's own calibration form.
+TEST(MkvWriter, RoundTripThroughTheRecordersLayout) {
+  TempDir dir;
+  Intrinsics K;
+  K.width = 640;
+  K.height = 576;
+  K.fx = 504.25;
+  K.fy = 504.5;
+  K.cx = 321.75;
+  K.cy = 330.125;
+  K.distortion = std::vector<double>{0.5, -0.02, 2e-5, -7e-5, -0.0026, 0.89, 0.086, -0.014};
+  const std::string path = dir / "cam7.mkv";
+  std::vector<Frame> in;
+  {
+    MkvWriter w(path, K, true, 12.5);
+    for (int k = 0; k < 3; ++k) {
+      Frame f;
+      f.index = k;
+      f.t_s = 12.5 + 0.033 * k;
+      f.depth.width = 640;
+      f.depth.height = 576;
+      f.depth.mm = ramp(640, 576, 600 + 10 * k);
+      GreyImage g;
+      g.width = 640;
+      g.height = 576;
+      g.bits = 16;
+      g.values = ramp(640, 576, 40 + k);
+      f.ir = g;
+      w.add(f);
+      in.push_back(f);
+    }
+    w.finish();
+  }
+  auto src = open_mkv_recording(path);
+  const Intrinsics& R = src->cameras()[0].intrinsics;
+  EXPECT_NEAR(R.fx, K.fx, 1e-12);
+  EXPECT_NEAR(R.fy, K.fy, 1e-12);
+  EXPECT_NEAR(R.cx, K.cx, 1e-12);
+  EXPECT_NEAR(R.cy, K.cy, 1e-12);
+  ASSERT_TRUE(R.distortion.has_value());
+  for (size_t i = 0; i < 8; ++i) EXPECT_DOUBLE_EQ((*R.distortion)[i], (*K.distortion)[i]) << i;
+  const auto out = read_all(*src);
+  ASSERT_EQ(out.size(), 3u);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_NEAR(out[k].t_s, in[k].t_s, 1e-9) << k;
+    EXPECT_EQ(out[k].depth.mm, in[k].depth.mm) << k;
+    ASSERT_TRUE(out[k].ir.has_value());
+    EXPECT_EQ(out[k].ir->values, in[k].ir->values) << k;
+  }
+  EXPECT_TRUE(src->warnings().empty());
+  // Sizes and models the device's format cannot hold.
+  Intrinsics kinect2 = K;
+  kinect2.width = 512;
+  kinect2.height = 424;
+  expect_error([&] { MkvWriter(dir / "k2.mkv", kinect2, false, 0); }, {"k2.mkv", "512×424"});
+  Intrinsics prism = K;
+  prism.distortion->resize(12, 0.0);
+  expect_error([&] { MkvWriter(dir / "p.mkv", prism, false, 0); }, {"12 distortion coefficients"});
 }
 
 }  // namespace

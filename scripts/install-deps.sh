@@ -13,6 +13,9 @@ packages=(
   libpng-dev
   libcpp-httplib-dev
   libceres-dev
+  # RealSense bags (io/bag_recording.h). python3-rosbag, not needed here, re-derives
+  # the figures its tests check (tests/io/bag_recording_test.cpp).
+  librosbag-storage-dev libroscpp-core-dev libsensor-msgs-dev
   chromium
 )
 

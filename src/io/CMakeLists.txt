@@ -39,6 +39,7 @@ add_library(breathcam_io
   pinhole.cpp
   text_file.cpp
   recording.cpp
+  bag_recording.cpp
   detail/bag_messages.cpp
   detail/ros_messages.cpp)
 add_library(breathcam::io ALIAS breathcam_io)

@@ -30,3 +30,9 @@ target_link_libraries(volume_accuracy PRIVATE breathcam::volume breathcam::sim)
 add_executable(chest_depth_rates chest_depth_rates.cpp)
 target_include_directories(chest_depth_rates PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(chest_depth_rates PRIVATE breathcam::breath breathcam::sim)
+
+# RealSense bag reading speed (io/bag_recording.h), on the librealsense fixture beside the project.
+add_executable(bag_bench bag_bench.cpp)
+target_include_directories(bag_bench PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(bag_bench PRIVATE breathcam::io breathcam::rosbag benchmark::benchmark benchmark::benchmark_main)
+target_compile_definitions(bag_bench PRIVATE BREATHCAM_FIXTURES_DIR="${PROJECT_SOURCE_DIR}/../shared/fixtures")

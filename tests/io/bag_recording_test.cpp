@@ -30,16 +30,17 @@ bool any_contains(const std::vector<std::string>& lines, const std::string& part
   return false;
 }
 
+// clang-format off
 // ---------------------------------------------------------------------------
 // The RealSense fixture (librealsense's unit-test recording of a D435).
-// Every figure below was read independently with Debian's python3-rosbag:
+// Every figure below was read independently with Debian's python3-rosbag, in
+// ../shared/fixtures/realsense:
 //   /usr/bin/python3 -c 'import rosbag, array
 //   b = rosbag.Bag("single_depth_color_640x480.bag")
 //   for _, m, t in b.read_messages(topics=["/device_0/sensor_0/Depth_0/image/data"]):
 //       a = array.array("H", m.data); s = m.header.stamp
 //       print(repr(s.to_sec()), m.encoding, m.width, m.height, len([x for x in a if x]), sum(a),
-//             [a[v * m.width + u] for u, v in
-//             [(0,0),(320,240),(100,200),(500,100),(639,479),(200,400)]])
+//             [a[v * m.width + u] for u, v in [(0,0),(320,240),(100,200),(500,100),(639,479),(200,400)]])
 //   for _, m, t in b.read_messages(topics=["/device_0/sensor_0/Depth_0/info/camera_info"]):
 //       print([repr(k) for k in m.K], list(m.D), m.distortion_model, m.width, m.height)
 //   for _, m, t in b.read_messages(topics=["/device_0/sensor_0/option/Depth Units/value"]):
@@ -50,11 +51,16 @@ bool any_contains(const std::vector<std::string>& lines, const std::string& part
 //   ['390.43145751953125', '0.0', '331.38787841796875', '0.0', '390.43145751953125',
 //    '242.18734741210938', '0.0', '0.0', '1.0'] [0.0, 0.0, 0.0, 0.0, 0.0] Brown Conrady 640 480
 //   0.0010000000474974513
-// Chunk layout (rosbag.Bag(...)._chunks, _index_data_pos, size): chunk 1 (the
-// first depth frame, colour, camera_info, options) data ends at byte 751895,
-// chunk 2 (the second depth frame) at 996837, the index starts at 997561, the
-// file has 1034082 bytes.
+// The chunk layout, from python3-rosbag's reader:
+//   /usr/bin/python3 -c 'import rosbag; b = rosbag.Bag("single_depth_color_640x480.bag")
+//   print(b._index_data_pos, b.size)
+//   for c in b._chunks: b._file.seek(c.pos); h = b._reader.read_chunk_header(); print(c.pos, h.data_pos + h.compressed_size)'
+// printed "997561 1034082", "4117 751895", "756751 996837": chunk 1 (the first
+// depth frame, colour, camera_info, options) at byte 4117, its data ending at
+// 751895; chunk 2 (the second depth frame) at 756751, ending at 996837; the
+// index from 997561; 1034082 bytes in all.
 // ---------------------------------------------------------------------------
+// clang-format on
 
 #ifndef BREATHCAM_FIXTURES_DIR
 #define BREATHCAM_FIXTURES_DIR ""

@@ -377,6 +377,13 @@ TEST(BagRecording, BadInputIsAnErrorNamingTheFileAndWhat) {
                {dir / "colour.bag", "no depth stream", "/device_0/sensor_1/Color_0/image/data",
                 "/device_0/sensor_1/Color_0/info/camera_info"});
 
+  SyntheticBag no_info = five_frames();
+  no_info.with_camera_info = false;
+  write_synthetic_bag(dir / "noinfo.bag", no_info);
+  expect_error(
+      [&] { open_bag_recording(dir / "noinfo.bag"); },
+      {dir / "noinfo.bag", "no camera_info", "/device_0/sensor_0/Depth_0/info/camera_info"});
+
   SyntheticBag enc = five_frames();
   enc.depth_encoding = "32FC1";
   write_synthetic_bag(dir / "enc.bag", enc);

@@ -36,6 +36,7 @@ struct SyntheticBag {
   std::vector<double> distortion = {0, 0, 0, 0, 0};
   std::string sensor = "/device_0/sensor_0";  ///< the depth sensor's topics' start
   bool with_depth = true;                     ///< false: a colour stream only
+  bool with_camera_info = true;
   /// Bytes after which librosbag starts a new chunk (small: a chunk per frame).
   uint32_t chunk_threshold = 768 * 1024;
 };
@@ -75,7 +76,7 @@ inline void write_synthetic_bag(const std::string& path, const SyntheticBag& b) 
   info.distortion_model = b.distortion_model;
   info.D = b.distortion;
   info.K = {400.5, 0, 3.25, 0, 401.25, 2.75, 0, 0, 1};
-  bag.write(stream + "/info/camera_info", start, info);
+  if (b.with_camera_info) bag.write(stream + "/info/camera_info", start, info);
   if (b.depth_units) {
     std_msgs::Float32 units;
     units.data = *b.depth_units;

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <set>
 
+#include "io/bag_recording.h"
 #include "io/error.h"
 #include "io/mkv_recording.h"
 
@@ -22,6 +23,7 @@ std::string extension(const std::string& path) {
 std::unique_ptr<FrameSource> open_one(const std::string& path, const RecordingOptions& o) {
   const std::string e = extension(path);
   if (e == ".mkv") return open_mkv_recording(path, o);
+  if (e == ".bag") return open_bag_recording(path, o);
   fail(path,
        "is not a recording breathcam reads (.mkv from k4arecorder; .bag from the "
        "RealSense Viewer or rs-record)");

@@ -126,6 +126,14 @@ if [ -f "$mkv" ]; then
 else
   echo "skip import: $mkv is absent"
 fi
+bag="$fixtures/realsense/single_depth_color_640x480.bag"
+if [ -f "$bag" ]; then
+  check import-bag 0 "wrote .*1 camera, 2 frames" -- "$bin" import "$bag" -o "$dir/impbag"
+  check import-bag-inspect 0 "single_depth_color_640x480 640×480  390.4/390.4 " -- "$bin" inspect "$dir/impbag"
+  [ -f "$mkv" ] && check import-mkv-and-bag 0 "2 cameras, 3 frames" -- "$bin" import "$mkv" "$bag" -o "$dir/impmix"
+else
+  echo "skip import-bag: $bag is absent"
+fi
 # A round trip through the vendor's format: a simulated Azure Kinect session, each camera
 # written as a k4arecorder-layout MKV (tests/io/session_to_mkv.cpp), processed directly and
 # imported: the same volume.csv to the byte. FFmpeg's Matroska muxer keeps whole milliseconds,

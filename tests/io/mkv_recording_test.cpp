@@ -319,7 +319,7 @@ TEST(MkvWriter, RoundTripThroughTheRecordersLayout) {
   kinect2.height = 424;
   expect_error([&] { MkvWriter(dir / "k2.mkv", kinect2, false, 0); }, {"k2.mkv", "512×424"});
   Intrinsics prism = K;
-  prism.distortion->resize(12, 0.0);
+  prism.distortion = std::vector<double>(12, 0.01);
   expect_error([&] { MkvWriter(dir / "p.mkv", prism, false, 0); }, {"12 distortion coefficients"});
 }
 

@@ -14,6 +14,8 @@ packages=(
   libcpp-httplib-dev
   libceres-dev
   libavformat-dev libavcodec-dev libavutil-dev ffmpeg
+  # The readers' fuzz targets (scripts/fuzz.sh): clang with its libFuzzer runtime.
+  clang libclang-rt-14-dev
   # RealSense bags (io/bag_recording.h). python3-rosbag, not needed here, re-derives
   # the figures its tests check (tests/io/bag_recording_test.cpp).
   librosbag-storage-dev libroscpp-core-dev libsensor-msgs-dev

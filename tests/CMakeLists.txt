@@ -13,10 +13,12 @@ endfunction()
 breathcam_test(io_tests
   SOURCES io/frame_index_test.cpp io/png_test.cpp io/json_files_test.cpp io/session_test.cpp io/pinhole_test.cpp
           io/volume_csv_test.cpp io/mkv_recording_test.cpp io/recording_session_test.cpp io/bag_recording_test.cpp
+          io/fuzz_regression_test.cpp
   LIBS breathcam::io breathcam::rosbag opencv_core opencv_imgcodecs opencv_calib3d PkgConfig::FFMPEG)
 # Recordings that real cameras wrote (../shared/fixtures/README.md); tests skip where absent.
 target_compile_definitions(io_tests PRIVATE
-  BREATHCAM_FIXTURES_DIR="${PROJECT_SOURCE_DIR}/../shared/fixtures")
+  BREATHCAM_FIXTURES_DIR="${PROJECT_SOURCE_DIR}/../shared/fixtures"
+  BREATHCAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 breathcam_test(calib_tests
   SOURCES calib/board_geometry_test.cpp calib/rigid_fit_test.cpp calib/calibrate_test.cpp
           calib/board_alignment_test.cpp calib/board_pattern_test.cpp

@@ -62,6 +62,9 @@ json read_json_file(const std::string& path) {
     return json::parse(text);
   } catch (const json::parse_error& e) {
     fail(path, "invalid JSON at " + line_col(text, e.byte > 0 ? e.byte - 1 : 0));
+  } catch (const json::exception& e) {
+    // e.g. a number beyond double's range (out_of_range 406; found by fuzz_session_files)
+    fail(path, std::string("invalid JSON: ") + e.what());
   }
 }
 

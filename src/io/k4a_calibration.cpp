@@ -37,7 +37,7 @@ Intrinsics k4a_depth_intrinsics(const std::string& text, const std::string& dept
   detail::json j;
   try {
     j = detail::json::parse(text);
-  } catch (const detail::json::parse_error& e) {
+  } catch (const detail::json::exception& e) {  // parse_error, or a number out of range
     fail(source, std::string("the calibration is not valid JSON: ") + e.what());
   }
   const auto info = j.find("CalibrationInformation");

@@ -91,13 +91,11 @@ class MkvSource : public FrameSource {
     // file cut short): what matters reaches the user as an Error or a warning.
     av_log_set_level(AV_LOG_FATAL);
     AVFormatContext* ctx = nullptr;
-    const int r = avformat_open_input(&ctx, path.c_str(), nullptr, nullptr);
+    // Matroska only, without probing every format FFmpeg knows.
+    const int r =
+        avformat_open_input(&ctx, path.c_str(), av_find_input_format("matroska"), nullptr);
     if (r < 0) fail(path, "cannot be read as a Matroska recording: " + av_error(r));
     ctx_.reset(ctx);
-    if (std::strstr(ctx_->iformat->name, "matroska") == nullptr)
-      fail(path,
-           std::string("is a ") + ctx_->iformat->name + " file, not a Matroska (.mkv) recording");
-
     std::string calibration, names;
     for (unsigned i = 0; i < ctx_->nb_streams; ++i) {
       const AVStream* st = ctx_->streams[i];

@@ -80,6 +80,16 @@ TEST(IntrinsicsFile, RoundTripWithAndWithoutDistortion) {
   EXPECT_EQ(*r.distortion, *in.distortion);
 }
 
+// Found by fuzz_session_files (docs/recordings.md, "Fuzzing"): a number beyond
+// double's range is nlohmann's out_of_range, not a parse_error; it escaped
+// as an internal error.
+TEST(JsonFiles, NumberOutOfRangeIsABadFile) {
+  TempDir dir;
+  write_text(dir / "i.json", R"({"width": 1e400, "height": 480, "intrinsic_matrix": []})");
+  expect_error([&] { read_intrinsics(dir / "i.json"); }, {"i.json", "invalid JSON"});
+  expect_error([&] { read_rig(dir / "i.json"); }, {"i.json", "invalid JSON"});
+}
+
 TEST(IntrinsicsFile, RefusesDistortionOpenCvCannotMean) {
   TempDir dir;
   const std::string head =

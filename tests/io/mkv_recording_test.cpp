@@ -148,6 +148,8 @@ TEST(K4aCalibration, EveryDepthModeAndBadCalibrations) {
   expect_error([&] { k4a_depth_intrinsics(text, "OFF", "c.json"); }, {"c.json", "OFF"});
   expect_error([&] { k4a_depth_intrinsics("{not json", "NFOV_UNBINNED", "c.json"); },
                {"c.json", "not valid JSON"});
+  expect_error([&] { k4a_depth_intrinsics(R"({"a": 1e400})", "NFOV_UNBINNED", "c.json"); },
+               {"c.json", "not valid JSON"});
   expect_error([&] { k4a_depth_intrinsics("{}", "NFOV_UNBINNED", "c.json"); },
                {"c.json", "CalibrationInformation"});
   expect_error(

@@ -16,6 +16,7 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <set>
 
 #include "io/error.h"
 
@@ -40,13 +41,24 @@ uint32_t le32(const uint8_t* p) {
   return v;
 }
 
-// The record's header from `bytes` (parsed by roscpp's connection-header
-// parser, which reads the same name=value fields); false when malformed.
-bool parse_fields(uint8_t* bytes, uint32_t n, ros::M_string& fields) {
-  ros::Header header;
-  std::string error;
-  if (!header.parse(bytes, n, error)) return false;
-  fields = *header.getValues();
+// The record's header from `bytes`: name=value fields, each after its
+// little-endian uint32 length; false when malformed. (Not roscpp's
+// ros::Header::parse: it reads past the buffer when a field's length does,
+// found by fuzz_bag.)
+bool parse_fields(const uint8_t* bytes, uint32_t n, ros::M_string& fields) {
+  fields.clear();
+  uint64_t at = 0;
+  while (at < n) {
+    if (at + 4 > n) return false;
+    const uint32_t len = le32(bytes + at);
+    at += 4;
+    if (len > n - at) return false;
+    const char* f = reinterpret_cast<const char*>(bytes + at);
+    const char* eq = static_cast<const char*>(std::memchr(f, '=', len));
+    if (!eq) return false;
+    fields[std::string(f, eq)] = std::string(eq + 1, f + len);
+    at += len;
+  }
   return true;
 }
 
@@ -88,6 +100,47 @@ struct SalvagedMessage {
   uint64_t offset = 0;
   uint32_t length = 0;
 };
+
+// Why the file's top-level records do not fit it (a length past its end, an
+// index_pos that is not a record's start), or "" when they do.
+std::string records_misfit(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  const uint64_t size = std::filesystem::file_size(path);
+  uint64_t pos = kVersion200.size(), index_pos = 0;
+  std::set<uint64_t> starts;
+  std::vector<uint8_t> head;
+  bool first = true;
+  while (pos < size) {
+    starts.insert(pos);
+    uint8_t b[4];
+    if (pos + 4 > size || !in.seekg(static_cast<std::streamoff>(pos)) ||
+        !in.read(reinterpret_cast<char*>(b), 4))
+      return "a record is cut short at byte " + std::to_string(pos);
+    const uint32_t hlen = le32(b);
+    if (pos + 8 + static_cast<uint64_t>(hlen) > size)
+      return "the record at byte " + std::to_string(pos) + " runs past the end of the file";
+    head.resize(hlen + 4);
+    if (!in.read(reinterpret_cast<char*>(head.data()), hlen + 4))
+      return "a record is cut short at byte " + std::to_string(pos);
+    const uint64_t dlen = le32(&head[hlen]);
+    if (pos + 8 + hlen + dlen > size)
+      return "the record at byte " + std::to_string(pos) + " runs past the end of the file";
+    ros::M_string fields;
+    if (!parse_fields(head.data(), hlen, fields))
+      return "the record at byte " + std::to_string(pos) + " has a corrupt header";
+    if (first) {
+      const auto v = field(fields, rosbag::INDEX_POS_FIELD_NAME);
+      if (!v || v->size() != 8) return "the file header has no index position";
+      std::memcpy(&index_pos, v->data(), 8);
+      first = false;
+    }
+    pos += 8 + hlen + dlen;
+  }
+  if (index_pos == 0) return "the file has no index (never closed)";
+  if (!starts.count(index_pos))
+    return "its index position (byte " + std::to_string(index_pos) + ") is not a record's start";
+  return "";
+}
 
 }  // namespace
 
@@ -281,6 +334,18 @@ BagMessages::BagMessages(const std::string& path) : impl_(std::make_unique<Impl>
   }
   if (start.rfind("#ROSBAG V", 0) != 0)
     fail(path, "not a ROS bag (it does not start with \"#ROSBAG V\")");
+  // librosbag trusts the lengths it reads (a corrupt one made it allocate
+  // 1.8 GB for a 14 KB file, found by fuzz_bag); it is given only files whose
+  // records all fit and whose index starts on one of them.
+  const std::string misfit = start == kVersion200 ? records_misfit(path) : "";
+  if (!misfit.empty()) {
+    try {
+      impl_->salvage_walk(misfit);
+    } catch (const std::exception& e2) {
+      fail(path, "its records cannot be read (" + misfit + "): " + e2.what());
+    }
+    return;
+  }
   try {
     impl_->open_with_rosbag();
     return;

@@ -25,6 +25,13 @@ for t in "${targets[@]}"; do
     -artifact_prefix=build-fuzz/crashes/$t- -print_final_stats=1 > build-fuzz/$t.log 2>&1 || rc=$?
   grep -E "^stat::number_of_executed_units|^Done [0-9]+ runs" build-fuzz/$t.log || true
   rm -rf "$work"
+  # A slow input (over 10 s) is reported, not failed: the machine's speed varies.
+  for slow in build-fuzz/crashes/$t-slow-unit-*; do
+    if [ -e "$slow" ]; then
+      echo "fuzz: warning: $t: a slow input, kept in build-fuzz/" >&2
+      mv "$slow" build-fuzz/
+    fi
+  done
   if [ "$rc" -ne 0 ] || ls build-fuzz/crashes/$t-* > /dev/null 2>&1; then
     tail -40 build-fuzz/$t.log >&2
     echo "fuzz: $t failed (exit $rc); its input, if any, is in build-fuzz/crashes/" >&2

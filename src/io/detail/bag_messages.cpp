@@ -101,6 +101,14 @@ struct SalvagedMessage {
   uint32_t length = 0;
 };
 
+// A chunk's uncompressed size is allocated before it is decompressed: an
+// uncompressed chunk is its stored length, a compressed one at most 1 GiB
+// (RealSense writes chunks of about 1 MB).
+bool chunk_size_plausible(const std::string& compression, uint32_t size, uint32_t stored) {
+  if (compression == rosbag::COMPRESSION_NONE) return size == stored;
+  return size <= (1u << 30);
+}
+
 // Why the file's top-level records do not fit it (a length past its end, an
 // index_pos that is not a record's start), or "" when they do.
 std::string records_misfit(const std::string& path) {
@@ -128,6 +136,14 @@ std::string records_misfit(const std::string& path) {
     ros::M_string fields;
     if (!parse_fields(head.data(), hlen, fields))
       return "the record at byte " + std::to_string(pos) + " has a corrupt header";
+    const std::string op = field(fields, rosbag::OP_FIELD_NAME).value_or("");
+    if (op.size() == 1 && op[0] == static_cast<char>(rosbag::OP_CHUNK)) {
+      const auto chunk_size = field32(fields, rosbag::SIZE_FIELD_NAME);
+      if (!chunk_size ||
+          !chunk_size_plausible(field(fields, rosbag::COMPRESSION_FIELD_NAME).value_or(""),
+                                *chunk_size, static_cast<uint32_t>(dlen)))
+        return "the chunk at byte " + std::to_string(pos) + " claims an implausible size";
+    }
     if (first) {
       const auto v = field(fields, rosbag::INDEX_POS_FIELD_NAME);
       if (!v || v->size() != 8) return "the file header has no index position";
@@ -277,7 +293,7 @@ class BagMessages::Impl {
     c.stored_len = r.data_len;
     const std::string comp = field(r.fields, rosbag::COMPRESSION_FIELD_NAME).value_or("");
     const auto size = field32(r.fields, rosbag::SIZE_FIELD_NAME);
-    if (!size) return false;
+    if (!size || !chunk_size_plausible(comp, *size, r.data_len)) return false;
     c.size = *size;
     if (comp == rosbag::COMPRESSION_LZ4)
       c.compression = rosbag::compression::LZ4;

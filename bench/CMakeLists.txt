@@ -35,11 +35,11 @@ target_link_libraries(chest_depth_rates PRIVATE breathcam::breath breathcam::sim
 add_executable(recording_bench recording_bench.cpp)
 target_include_directories(recording_bench PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/tests)
 target_compile_definitions(recording_bench PRIVATE
-  BREATHCAM_FIXTURES_DIR="${PROJECT_SOURCE_DIR}/../shared/fixtures")
+  BREATHCAM_FIXTURES_DIR="${PROJECT_SOURCE_DIR}/tests/data/fixtures")
 target_link_libraries(recording_bench PRIVATE breathcam::io PkgConfig::FFMPEG benchmark::benchmark benchmark::benchmark_main)
 
 # RealSense bag reading speed (io/bag_recording.h), on the librealsense fixture beside the project.
 add_executable(bag_bench bag_bench.cpp)
 target_include_directories(bag_bench PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(bag_bench PRIVATE breathcam::io breathcam::rosbag benchmark::benchmark benchmark::benchmark_main)
-target_compile_definitions(bag_bench PRIVATE BREATHCAM_FIXTURES_DIR="${PROJECT_SOURCE_DIR}/../shared/fixtures")
+target_compile_definitions(bag_bench PRIVATE BREATHCAM_FIXTURES_DIR="${PROJECT_SOURCE_DIR}/tests/data/fixtures")

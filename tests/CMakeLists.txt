@@ -15,9 +15,10 @@ breathcam_test(io_tests
           io/volume_csv_test.cpp io/mkv_recording_test.cpp io/recording_session_test.cpp io/bag_recording_test.cpp
           io/fuzz_regression_test.cpp
   LIBS breathcam::io breathcam::rosbag opencv_core opencv_imgcodecs opencv_calib3d PkgConfig::FFMPEG)
-# Recordings that real cameras wrote (../shared/fixtures/README.md); tests skip where absent.
+# Recordings that real cameras wrote, copied from ../shared/fixtures with their licences
+# (tests/data/fixtures/README.md); tests skip where absent.
 target_compile_definitions(io_tests PRIVATE
-  BREATHCAM_FIXTURES_DIR="${PROJECT_SOURCE_DIR}/../shared/fixtures"
+  BREATHCAM_FIXTURES_DIR="${PROJECT_SOURCE_DIR}/tests/data/fixtures"
   BREATHCAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 breathcam_test(calib_tests
   SOURCES calib/board_geometry_test.cpp calib/rigid_fit_test.cpp calib/calibrate_test.cpp

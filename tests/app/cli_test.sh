@@ -108,8 +108,8 @@ check monitor-poisson 1 "only --method heightfield" -- "$bin" monitor "$dir/mon/
 # The simulator streaming an apnea (from t = 20 s): the alarm, timestamped, in the log.
 check monitor-sim-apnea 0 "ALARM apnea" -- "$bin" monitor sim:apnea --duration 28 --fps 15 --apnea-s 5 --roi $roi10 --events "$dir/apnea.jsonl"
 grep -q '"type":"alarm_raised","t_s":2[0-9.]*,"alarm":"apnea"' "$dir/apnea.jsonl" && echo "ok   monitor-apnea-event" || { echo "FAIL monitor-apnea-event"; grep alarm "$dir/apnea.jsonl" | head -3; fail=1; }
-# import: a recording a real Azure Kinect wrote (../shared/fixtures), as a session folder.
-fixtures="$(cd "$(dirname "$0")/../../.." && pwd)/shared/fixtures"
+# import: a recording a real Azure Kinect wrote (tests/data/fixtures, from ../shared/fixtures), as a session folder.
+fixtures="$(cd "$(dirname "$0")/.." && pwd)/data/fixtures"
 mkv="$fixtures/azure-kinect/recording.mkv"
 if [ -f "$mkv" ]; then
   check import-mkv 0 "wrote .*1 camera, 1 frames" -- "$bin" import "$mkv" -o "$dir/imp"

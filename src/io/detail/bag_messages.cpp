@@ -137,6 +137,16 @@ std::string records_misfit(const std::string& path) {
     if (!parse_fields(head.data(), hlen, fields))
       return "the record at byte " + std::to_string(pos) + " has a corrupt header";
     const std::string op = field(fields, rosbag::OP_FIELD_NAME).value_or("");
+    if (op.size() == 1 && op[0] == static_cast<char>(rosbag::OP_CONNECTION)) {
+      // Its data is a header too, which librosbag parses with roscpp's
+      // unchecked parser (found by fuzz_bag).
+      std::vector<uint8_t> data(dlen);
+      ros::M_string inner;
+      if (dlen > 0 && !in.read(reinterpret_cast<char*>(data.data()), dlen))
+        return "a record is cut short at byte " + std::to_string(pos);
+      if (!parse_fields(data.data(), static_cast<uint32_t>(dlen), inner))
+        return "the connection record at byte " + std::to_string(pos) + " is corrupt";
+    }
     if (op.size() == 1 && op[0] == static_cast<char>(rosbag::OP_CHUNK)) {
       const auto chunk_size = field32(fields, rosbag::SIZE_FIELD_NAME);
       if (!chunk_size ||

@@ -24,13 +24,6 @@ const fs::path kFixtures = BREATHCAM_FIXTURES_DIR;
 const fs::path kMkv = kFixtures / "azure-kinect" / "recording.mkv";
 const fs::path kCalibration = kFixtures / "azure-kinect" / "calibration.json";
 
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
-
 #define NEED_FIXTURE() \
   if (!fs::exists(kMkv)) GTEST_SKIP() << kMkv << " is absent"
 
@@ -89,7 +82,7 @@ TEST(MkvRecording, DepthMatchesFfmpegEveryPixel) {
                           "' -map 0:1 -fps_mode passthrough -f rawvideo -pix_fmt gray16le '" +
                           raw.string() + "'";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
-  const std::string bytes = slurp(raw);
+  const std::string bytes = read_text(raw);
   auto src = open_mkv_recording(kMkv.string());
   const Frame f = *src->next();
   ASSERT_EQ(bytes.size(), 2 * f.depth.mm.size());
@@ -123,14 +116,15 @@ TEST(MkvRecording, IntrinsicsAreTheCalibrationsNumbers) {
   ASSERT_EQ(K.distortion->size(), 8u);
   for (size_t i = 0; i < 8; ++i) EXPECT_DOUBLE_EQ((*K.distortion)[i], want[i]) << i;
   // The attachment is the same calibration the SDK exported beside it.
-  const Intrinsics E = k4a_depth_intrinsics(slurp(kCalibration), "NFOV_UNBINNED", "c.json");
+  const Intrinsics E =
+      k4a_depth_intrinsics(read_text(kCalibration.string()), "NFOV_UNBINNED", "c.json");
   EXPECT_DOUBLE_EQ(E.fx, K.fx);
   EXPECT_DOUBLE_EQ(E.cy, K.cy);
 }
 
 TEST(K4aCalibration, EveryDepthModeAndBadCalibrations) {
   if (!fs::exists(kCalibration)) GTEST_SKIP() << kCalibration << " is absent";
-  const std::string text = slurp(kCalibration);
+  const std::string text = read_text(kCalibration.string());
   const double cx = 0.5129697918891907, fx = 0.4927808940410614;
   struct Mode {
     const char* name;
@@ -179,7 +173,7 @@ std::vector<uint16_t> ramp(int w, int h, int base) {
 // a repeated timestamp, and the errors a user can meet.
 TEST(MkvRecording, WrittenFilesAndBadInput) {
   if (!fs::exists(kCalibration)) GTEST_SKIP() << kCalibration << " is absent";
-  const std::string calib = slurp(kCalibration);
+  const std::string calib = read_text(kCalibration.string());
   TempDir dir;
   const std::vector<MkvTrack> depth_ir{{"DEPTH"}, {"IR"}};
   std::vector<test::MkvPacket> packets;
@@ -207,7 +201,7 @@ TEST(MkvRecording, WrittenFilesAndBadInput) {
   }
   // Cut short: the complete frames before the cut, and a warning; cut in the
   // header: an error naming the file.
-  const std::string bytes = slurp(good);
+  const std::string bytes = read_text(good);
   for (double share : {0.55, 0.8, 0.97}) {
     const fs::path cut = dir / "cut.mkv";
     std::ofstream(cut, std::ios::binary)

@@ -16,19 +16,12 @@ namespace fs = std::filesystem;
 const fs::path kCalibration =
     fs::path(BREATHCAM_FIXTURES_DIR) / "azure-kinect" / "calibration.json";
 
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
-
 // Two devices whose clocks share nothing (first frames at 5.0 s and 100.02 s
 // of their own time), at 5 and 10 fps: aligned by their first frames, merged
 // in time order, one camera offset by hand.
 TEST(RecordingSession, AlignsByStartAndMergesInTimeOrder) {
   if (!fs::exists(kCalibration)) GTEST_SKIP() << kCalibration << " is absent";
-  const std::string calib = slurp(kCalibration);
+  const std::string calib = read_text(kCalibration.string());
   TempDir dir;
   auto frames = [](int n, int64_t step_us, uint16_t value) {
     std::vector<MkvPacket> p;

@@ -38,7 +38,11 @@ breathcam_test(sim_tests
 add_executable(session_to_mkv io/session_to_mkv.cpp)
 target_include_directories(session_to_mkv PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(session_to_mkv PRIVATE breathcam::io)
-add_test(NAME cli.end_to_end COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_test.sh $<TARGET_FILE:breathcam> $<TARGET_FILE:session_to_mkv>)
+add_executable(session_to_bag io/session_to_bag.cpp)
+target_include_directories(session_to_bag PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(session_to_bag PRIVATE breathcam::io breathcam::rosbag)
+add_test(NAME cli.end_to_end COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_test.sh $<TARGET_FILE:breathcam> $<TARGET_FILE:session_to_mkv>
+         $<TARGET_FILE:session_to_bag>)
 
 breathcam_test(volume_tests
   SOURCES volume/heightfield_test.cpp volume/auto_roi_test.cpp volume/poisson_volume_test.cpp

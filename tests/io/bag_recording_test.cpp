@@ -6,6 +6,9 @@
 #include <fstream>
 
 #include "io/realsense_bag_writer.h"
+#include "io/recording_session.h"
+#include "io/session_to_bag.h"
+#include "io/session_writer.h"
 #include "test_util.h"
 
 namespace breathcam {
@@ -396,6 +399,107 @@ TEST(BagRecording, BadInputIsAnErrorNamingTheFileAndWhat) {
   write_synthetic_bag(dir / "size.bag", size);
   expect_error([&] { open_bag_recording(dir / "size.bag"); },
                {dir / "size.bag", "depth message 0 of 5", "1.000000 s", "8×6", "640×480"});
+}
+
+// A session through tests/io/session_to_bag.h (the session_to_bag tool's
+// conversion) and back through the bag reader: two unsynchronised cameras,
+// times off the millisecond grid and far from 0, Brown-Conrady and rational
+// distortion, 8- and 16-bit IR (on some frames only), read back as the
+// session reads, frame for frame, to the bit.
+TEST(BagRecording, SessionRoundTripThroughBagsGivesTheSessionBack) {
+  TempDir dir;
+  const std::string session = dir / "session";
+  Intrinsics in0{
+      20, 12, 250.125, 251.5, 9.75, 5.25, std::vector<double>{0.1, -0.02, 0.001, -0.002, 0.003}};
+  Intrinsics in1{20,
+                 12,
+                 300.5,
+                 299.75,
+                 10.25,
+                 6.5,
+                 std::vector<double>{0.5, -0.1, 0.001, 0.002, 0.01, 0.4, -0.05, 0.02}};
+  {
+    SessionWriter w(session, {"cam0", "cam1"}, {in0, in1});
+    for (int k = 0; k < 6; ++k) {
+      const double t0 = 0.016105541 + 0.033333337 * k, t1 = 1234.567890123 + 0.0661 * k;
+      DepthImage d0{20, 12, std::vector<uint16_t>(240)}, d1 = d0;
+      GreyImage ir0{20, 12, 8, std::vector<uint16_t>(240)},
+          ir1{20, 12, 16, std::vector<uint16_t>(240)};
+      for (int i = 0; i < 240; ++i) {
+        d0.mm[i] = i % 7 == 0 ? 0 : static_cast<uint16_t>(900 + 37 * i + k);
+        d1.mm[i] = static_cast<uint16_t>(60000 - 211 * i - k);
+        ir0.values[i] = static_cast<uint16_t>((i * 13 + k) & 0xff);
+        ir1.values[i] = static_cast<uint16_t>(40000 + 101 * i + k);
+      }
+      w.add_depth(0, k, t0, d0);
+      w.add_depth(1, k, t1, d1);
+      w.add_ir(0, k, t0, ir0);
+      if (k != 2) w.add_ir(1, k, t1, ir1);
+    }
+    w.finish();
+  }
+  const Session s = open_session(session);
+  RecordingSessionOptions o;
+  std::vector<std::string> bags;
+  for (const SessionCamera& c : s.cameras) {
+    const test::SessionBag r = test::session_to_bag(session, c.name, dir / (c.name + ".bag"));
+    EXPECT_EQ(r.frames, 6);
+    EXPECT_EQ(r.ir_frames, c.name == "cam0" ? 6 : 5);
+    EXPECT_EQ(r.first_t_s, c.depth.front().t_s);
+    bags.push_back(dir / (c.name + ".bag"));
+    o.camera_names.push_back(c.name);
+    o.offsets_s[c.name] = r.first_t_s;
+  }
+
+  // Each bag alone: the camera's intrinsics, and no warning.
+  for (size_t c = 0; c < bags.size(); ++c) {
+    auto one = open_bag_recording(bags[c]);
+    const Intrinsics &a = s.cameras[c].intrinsics, &b = one->cameras()[0].intrinsics;
+    EXPECT_EQ(b.width, a.width);
+    EXPECT_EQ(b.height, a.height);
+    EXPECT_EQ(b.fx, a.fx);
+    EXPECT_EQ(b.fy, a.fy);
+    EXPECT_EQ(b.cx, a.cx);
+    EXPECT_EQ(b.cy, a.cy);
+    EXPECT_EQ(b.distortion, a.distortion);
+    EXPECT_EQ(one->size_hint(), 6);
+    EXPECT_TRUE(one->warnings().empty());
+  }
+
+  // Both, as `process cam0.bag cam1.bag --offset …` reads them, against the session.
+  auto from_bags = open_recordings(bags, o);
+  auto from_session = open_session_source(s);
+  ASSERT_EQ(from_bags->cameras().size(), 2u);
+  EXPECT_EQ(from_bags->cameras()[1].name, "cam1");
+  int n = 0;
+  while (auto want = from_session->next()) {
+    SCOPED_TRACE("frame " + std::to_string(n++));
+    auto got = from_bags->next();
+    ASSERT_TRUE(got);
+    EXPECT_EQ(got->camera, want->camera);
+    EXPECT_EQ(got->index, want->index);
+    EXPECT_EQ(got->t_s, want->t_s);  // the index's time, to the bit
+    EXPECT_EQ(got->t_s, s.cameras[want->camera].depth[want->index].t_s);
+    EXPECT_EQ(got->depth.width, want->depth.width);
+    EXPECT_EQ(got->depth.mm, want->depth.mm);
+    ASSERT_EQ(got->ir.has_value(), want->ir.has_value());
+    if (want->ir) {
+      EXPECT_EQ(got->ir->bits, want->ir->bits);
+      EXPECT_EQ(got->ir->values, want->ir->values);
+    }
+  }
+  EXPECT_EQ(n, 12);
+  EXPECT_FALSE(from_bags->next());
+  EXPECT_TRUE(from_bags->warnings().empty());
+
+  // Errors name the session, the index line; no bag is left behind.
+  expect_error([&] { test::session_to_bag(session, "cam7", dir / "x.bag"); },
+               {session, "no camera \"cam7\"", "cam0, cam1"});
+  test::write_text(session + "/cam0/depth.txt",
+                   "# depth frames of cam0\n0.1 depth/000000.png\n0.2000000004 depth/000001.png\n");
+  expect_error([&] { test::session_to_bag(session, "cam0", dir / "x.bag"); },
+               {"cam0/depth.txt:3", "0.2000000004", "not on the nanosecond grid", "0.200000000 s"});
+  EXPECT_FALSE(fs::exists(dir / "x.bag"));
 }
 
 }  // namespace

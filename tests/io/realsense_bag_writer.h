@@ -1,7 +1,8 @@
 #pragma once
 // For the bag reader's tests: writes small ROS bags in the RealSense
 // Viewer's topic layout with librosbag, from synthetic frames whose pixel
-// values are known.
+// values are known; its message building and RealSenseBagWriter also write
+// a session's camera as a bag (tests/io/session_to_bag.h).
 #include <rosbag/bag.h>
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
@@ -10,6 +11,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace breathcam::test {
@@ -41,10 +43,14 @@ struct SyntheticBag {
   uint32_t chunk_threshold = 768 * 1024;
 };
 
-inline sensor_msgs::Image synthetic_image(const SyntheticImage& s, int w, int h,
-                                          const std::string& encoding, bool big_endian = false) {
+/// A sensor_msgs/Image stamped `stamp`: "mono8" one byte a pixel (value &
+/// 0xff), "rgb8" three, any other encoding two (16 bits, little-endian unless
+/// big_endian), pixel (u, v) from value(u, v).
+template <class Value>
+sensor_msgs::Image image_message(const ros::Time& stamp, int w, int h, const std::string& encoding,
+                                 bool big_endian, Value&& value) {
   sensor_msgs::Image img;
-  img.header.stamp = ros::Time(s.sec, s.nsec);
+  img.header.stamp = stamp;
   img.width = w;
   img.height = h;
   img.encoding = encoding;
@@ -54,7 +60,7 @@ inline sensor_msgs::Image synthetic_image(const SyntheticImage& s, int w, int h,
   img.data.resize(static_cast<size_t>(img.step) * h);
   for (int v = 0; v < h; ++v)
     for (int u = 0; u < w; ++u) {
-      const uint16_t x = s.value(u, v);
+      const uint16_t x = value(u, v);
       uint8_t* p = &img.data[static_cast<size_t>(v) * img.step + u * bytes];
       for (int b = 0; b < bytes; ++b)
         p[b] = bytes == 2 ? ((b == 0) != big_endian ? x & 0xff : x >> 8) : x & 0xff;
@@ -62,34 +68,75 @@ inline sensor_msgs::Image synthetic_image(const SyntheticImage& s, int w, int h,
   return img;
 }
 
+inline sensor_msgs::Image synthetic_image(const SyntheticImage& s, int w, int h,
+                                          const std::string& encoding, bool big_endian = false) {
+  return image_message(ros::Time(s.sec, s.nsec), w, h, encoding, big_endian,
+                       [&](int u, int v) { return s.value(u, v); });
+}
+
+/// A camera_info as librealsense writes it: size, K and the distortion (D).
+inline sensor_msgs::CameraInfo camera_info_message(int w, int h, double fx, double fy, double cx,
+                                                   double cy, const std::string& distortion_model,
+                                                   const std::vector<double>& distortion) {
+  sensor_msgs::CameraInfo info;
+  info.width = w;
+  info.height = h;
+  info.distortion_model = distortion_model;
+  info.D = distortion;
+  info.K = {fx, 0, cx, 0, fy, cy, 0, 0, 1};
+  return info;
+}
+
+/// A bag being written in the RealSense Viewer's layout (lz4 chunks): one
+/// sensor's options and Infrared_1 under `sensor`, the image stream's
+/// camera_info and images under `stream` (e.g. sensor + "/Depth_0").
+class RealSenseBagWriter {
+ public:
+  RealSenseBagWriter(const std::string& path, uint32_t chunk_threshold, std::string sensor,
+                     std::string stream)
+      : sensor_(std::move(sensor)), stream_(std::move(stream)) {
+    bag_.open(path, rosbag::bagmode::Write);
+    bag_.setCompression(rosbag::compression::LZ4);
+    bag_.setChunkThreshold(chunk_threshold);
+  }
+  /// The record time of the stream-description messages (camera_info, options).
+  static ros::Time start() { return ros::Time(0, 1); }
+  void camera_info(const sensor_msgs::CameraInfo& info) {
+    bag_.write(stream_ + "/info/camera_info", start(), info);
+  }
+  void depth_units(float metres) {
+    std_msgs::Float32 units;
+    units.data = metres;
+    bag_.write(sensor_ + "/option/Depth Units/value", start(), units);
+  }
+  void image(const ros::Time& record, const sensor_msgs::Image& img) {
+    bag_.write(stream_ + "/image/data", record, img);
+  }
+  void ir(const ros::Time& record, const sensor_msgs::Image& img) {
+    bag_.write(sensor_ + "/Infrared_1/image/data", record, img);
+  }
+  /// Writes the index; without it the file is cut short.
+  void close() { bag_.close(); }
+
+ private:
+  rosbag::Bag bag_;
+  std::string sensor_, stream_;
+};
+
 /// Writes `b` to `path` as the RealSense Viewer lays a recording out.
 inline void write_synthetic_bag(const std::string& path, const SyntheticBag& b) {
-  rosbag::Bag bag;
-  bag.open(path, rosbag::bagmode::Write);
-  bag.setCompression(rosbag::compression::LZ4);
-  bag.setChunkThreshold(b.chunk_threshold);
-  const ros::Time start(0, 1);
-  const std::string stream = b.with_depth ? b.sensor + "/Depth_0" : "/device_0/sensor_1/Color_0";
-  sensor_msgs::CameraInfo info;
-  info.width = b.info_width ? b.info_width : b.width;
-  info.height = b.info_height ? b.info_height : b.height;
-  info.distortion_model = b.distortion_model;
-  info.D = b.distortion;
-  info.K = {400.5, 0, 3.25, 0, 401.25, 2.75, 0, 0, 1};
-  if (b.with_camera_info) bag.write(stream + "/info/camera_info", start, info);
-  if (b.depth_units) {
-    std_msgs::Float32 units;
-    units.data = *b.depth_units;
-    bag.write(b.sensor + "/option/Depth Units/value", start, units);
-  }
+  RealSenseBagWriter bag(path, b.chunk_threshold, b.sensor,
+                         b.with_depth ? b.sensor + "/Depth_0" : "/device_0/sensor_1/Color_0");
+  if (b.with_camera_info)
+    bag.camera_info(camera_info_message(b.info_width ? b.info_width : b.width,
+                                        b.info_height ? b.info_height : b.height, 400.5, 401.25,
+                                        3.25, 2.75, b.distortion_model, b.distortion));
+  if (b.depth_units) bag.depth_units(*b.depth_units);
   for (size_t k = 0; k < b.depth.size(); ++k) {
     const ros::Time record(0, 1000 + 1000 * k);
     const std::string enc = b.with_depth ? b.depth_encoding : "rgb8";
-    bag.write(stream + "/image/data", record,
-              synthetic_image(b.depth[k], b.width, b.height, enc, b.big_endian));
-    if (k < b.ir.size())
-      bag.write(b.sensor + "/Infrared_1/image/data", record,
-                synthetic_image(b.ir[k], b.width, b.height, "mono8"));
+    bag.image(record, synthetic_image(b.depth[k], b.width, b.height, enc, b.big_endian));
+    if (k < b.ir.size()) bag.ir(record, synthetic_image(b.ir[k], b.width, b.height, "mono8"));
   }
   bag.close();
 }

@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "app/commands.h"
+#include "app/frame_input.h"
 #include "calib/calibrate.h"
 #include "io/board_file.h"
 #include "io/camera_file.h"
@@ -18,7 +19,8 @@ namespace breathcam::app {
 namespace {
 
 struct CalibrateArgs {
-  std::string session;
+  std::vector<std::string> inputs;
+  RecordingFlags recording;
   std::string board;
   std::string out;
   std::string method = "pattern";
@@ -29,18 +31,15 @@ struct CalibrateArgs {
 
 void run(const CalibrateArgs& a) {
   const Board board = read_board(a.board);
-  const Session session = open_session(a.session);
-  SessionSourceOptions so;
-  so.load_ir = true;
-  so.load_color = true;
-  auto source = open_session_source(session, so);
+  const FrameInput input = open_frame_input(a.inputs, a.recording, "calibrate");
+  auto source = open_frames(input, true, true);
   CalibrationOptions o;
   o.method = parse_calibration_method(a.method);
   o.min_corners = a.min_corners;
   o.max_frames = a.max_frames;
   o.depth_offset_sigma_mm = a.depth_offset_sigma_mm;
   std::fprintf(stderr, "calibrate: %s, %zu cameras, board %d×%d × %.0f mm %s, method %s\n",
-               a.session.c_str(), session.cameras.size(), board.squares_x, board.squares_y,
+               input.label.c_str(), input.cameras.size(), board.squares_x, board.squares_y,
                board.square_length_m * 1000, board.dictionary.c_str(), a.method.c_str());
   const auto t0 = std::chrono::steady_clock::now();
   const CalibrationResult r = calibrate(*source, board, o, [&](int64_t done, int64_t total) {
@@ -93,8 +92,9 @@ void add_calibrate_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "calibrate",
       "Find every camera's pose from a session of the ChArUco board on the bed; write a rig file");
-  cmd->add_option("session", args->session,
-                  "Calibration session: the board on the mattress, IR (or colour) and depth")
+  cmd->add_option("session", args->inputs,
+                  "Calibration session, or recordings (.mkv, .bag; one per camera) or a folder "
+                  "of them: the board on the mattress, IR (or colour) and depth")
       ->required();
   cmd->add_option("--board", args->board, "Board file (board.json)")->required();
   cmd->add_option("-o,--out", args->out,
@@ -116,6 +116,7 @@ void add_calibrate_command(CLI::App& app) {
   cmd->add_option("--depth-offset-sigma", args->depth_offset_sigma_mm,
                   "Expected depth offset of the sensor, mm (weighs depth against the board's size)")
       ->capture_default_str();
+  add_recording_flags(cmd, args->recording);
   cmd->callback([args] { run(*args); });
 }
 

@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "app/commands.h"
+#include "app/frame_input.h"
 #include "io/error.h"
 #include "io/frame_source.h"
 #include "io/png.h"
@@ -17,7 +18,8 @@ namespace breathcam::app {
 namespace {
 
 struct InspectArgs {
-  std::string path;
+  std::vector<std::string> inputs;
+  RecordingFlags recording;
   bool all_frames = false;
 };
 
@@ -25,6 +27,38 @@ double median(std::vector<double> v) {
   if (v.empty()) return 0;
   std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
   return v[v.size() / 2];
+}
+
+// Width of the camera column: the longest name.
+int name_width(const std::vector<std::string>& names) {
+  size_t w = 6;
+  for (const std::string& n : names) w = std::max(w, n.size());
+  return static_cast<int>(w);
+}
+
+void print_header(int nw) {
+  std::printf("  %-*s %-9s %-15s %7s %17s %8s %6s %5s %9s %s\n", nw, "camera", "size", "fx/fy",
+              "frames", "span_s", "rate_hz", "gaps", "ir", "valid_px", "depth_mm");
+}
+
+// One camera: frame times t (s, increasing), the share of valid pixels in the
+// frames checked and their depth range.
+void print_row(int nw, const std::string& name, const Intrinsics& in, const std::vector<double>& t,
+               bool ir, double valid, uint16_t lo, uint16_t hi) {
+  std::vector<double> dt;
+  for (size_t i = 1; i < t.size(); ++i) dt.push_back(t[i] - t[i - 1]);
+  const double step = median(dt);
+  int gaps = 0;
+  for (double d : dt) gaps += d > 1.5 * step;
+  const double span = t.empty() ? 0 : t.back() - t.front();
+  const double rate = span > 0 ? (t.size() - 1) / span : 0;
+  char size[32], f[32], spanbuf[40];
+  std::snprintf(size, sizeof size, "%d×%d", in.width, in.height);
+  std::snprintf(f, sizeof f, "%.1f/%.1f", in.fx, in.fy);
+  std::snprintf(spanbuf, sizeof spanbuf, "%.3f–%.3f", t.empty() ? 0 : t.front(),
+                t.empty() ? 0 : t.back());
+  std::printf("  %-*s %-9s %-15s %7zu %17s %8.2f %6d %5s %8.1f%% %u–%u\n", nw, name.c_str(), size,
+              f, t.size(), spanbuf, rate, gaps, ir ? "yes" : "no", 100 * valid, lo, hi);
 }
 
 void inspect_session(const std::string& dir, bool all_frames) {
@@ -39,16 +73,11 @@ void inspect_session(const std::string& dir, bool all_frames) {
                 s.roi->min.y(), s.roi->max.y(), s.roi->min.z(), s.roi->max.z());
   else
     std::printf("  roi: none (found automatically when processed)\n");
-  std::printf("  %-6s %-9s %-15s %7s %17s %8s %6s %5s %9s %s\n", "camera", "size", "fx/fy",
-              "frames", "span_s", "rate_hz", "gaps", "ir", "valid_px", "depth_mm");
+  std::vector<std::string> names;
+  for (const SessionCamera& c : s.cameras) names.push_back(c.name);
+  const int nw = name_width(names);
+  print_header(nw);
   for (const SessionCamera& c : s.cameras) {
-    std::vector<double> dt;
-    for (size_t i = 1; i < c.depth.size(); ++i) dt.push_back(c.depth[i].t_s - c.depth[i - 1].t_s);
-    const double step = median(dt);
-    int gaps = 0;
-    for (double d : dt) gaps += d > 1.5 * step;
-    const double span = c.depth.back().t_s - c.depth.front().t_s;
-    const double rate = span > 0 ? (c.depth.size() - 1) / span : 0;
     // Decode the first frame (or all) to check the images themselves.
     const size_t n_check = all_frames ? c.depth.size() : 1;
     double valid = 0;
@@ -65,31 +94,79 @@ void inspect_session(const std::string& dir, bool all_frames) {
         }
       valid += static_cast<double>(nz) / d.mm.size() / n_check;
     }
-    char size[32], f[32], spanbuf[40];
-    std::snprintf(size, sizeof size, "%d×%d", c.intrinsics.width, c.intrinsics.height);
-    std::snprintf(f, sizeof f, "%.1f/%.1f", c.intrinsics.fx, c.intrinsics.fy);
-    std::snprintf(spanbuf, sizeof spanbuf, "%.3f–%.3f", c.depth.front().t_s, c.depth.back().t_s);
-    std::printf("  %-6s %-9s %-15s %7zu %17s %8.2f %6d %5s %8.1f%% %u–%u\n", c.name.c_str(), size,
-                f, c.depth.size(), spanbuf, rate, gaps, c.ir.empty() ? "no" : "yes", 100 * valid,
-                lo, hi);
+    std::vector<double> t;
+    for (const auto& e : c.depth) t.push_back(e.t_s);
+    print_row(nw, c.name, c.intrinsics, t, !c.ir.empty(), valid, lo, hi);
   }
   if (all_frames) std::printf("  all frames decode cleanly\n");
 }
 
+// Recordings: every frame is read (that is how their times are known); the
+// depth values of the first frame of each camera, or of all with --all-frames.
+void inspect_recordings(const FrameInput& in, bool all_frames) {
+  std::printf("%s: %zu camera%s (recordings)\n", in.label.c_str(), in.cameras.size(),
+              in.cameras.size() == 1 ? "" : "s");
+  const size_t nc = in.cameras.size();
+  std::vector<std::vector<double>> times(nc);
+  std::vector<bool> ir(nc, false);
+  std::vector<double> valid(nc, 0);
+  std::vector<int64_t> checked(nc, 0);
+  std::vector<uint16_t> lo(nc, 65535), hi(nc, 0);
+  const std::unique_ptr<FrameSource> src = open_frames(in, true);
+  while (auto f = src->next()) {
+    const size_t c = f->camera;
+    times[c].push_back(f->t_s);
+    ir[c] = ir[c] || f->ir.has_value();
+    if (!all_frames && checked[c] > 0) continue;
+    size_t nz = 0;
+    for (uint16_t z : f->depth.mm)
+      if (z) {
+        ++nz;
+        lo[c] = std::min(lo[c], z);
+        hi[c] = std::max(hi[c], z);
+      }
+    valid[c] += f->depth.mm.empty() ? 0 : static_cast<double>(nz) / f->depth.mm.size();
+    ++checked[c];
+  }
+  std::vector<std::string> names;
+  for (const CameraInfo& c : in.cameras) names.push_back(c.name);
+  const int nw = name_width(names);
+  print_header(nw);
+  for (size_t c = 0; c < nc; ++c) {
+    const CameraInfo& cam = in.cameras[c];
+    print_row(nw, cam.name, cam.intrinsics, times[c], ir[c], checked[c] ? valid[c] / checked[c] : 0,
+              lo[c], hi[c]);
+  }
+  for (const std::string& w : src->warnings()) std::printf("  warning: %s\n", w.c_str());
+  if (all_frames) std::printf("  all frames decode cleanly\n");
+}
+
 void run(const InspectArgs& a) {
-  if (fs::exists(fs::path(a.path) / "session.json")) {
-    inspect_session(a.path, a.all_frames);
+  const std::string& first = a.inputs.front();
+  if (!fs::exists(first)) throw Error(first + ": not found (no session.json, no recording)");
+  if (a.inputs.size() > 1 || is_frame_input_dir(first) || !fs::is_directory(first)) {
+    const FrameInput in = open_frame_input(a.inputs, a.recording, "inspect");
+    if (in.session)
+      inspect_session(first, a.all_frames);
+    else
+      inspect_recordings(in, a.all_frames);
     return;
   }
-  // A folder of sessions, as `simulate` writes.
+  // A folder of sessions (or of recording folders), as `simulate` writes.
   std::vector<std::string> dirs;
-  if (fs::is_directory(a.path))
-    for (const auto& e : fs::directory_iterator(a.path))
-      if (e.is_directory() && fs::exists(e.path() / "session.json"))
-        dirs.push_back(e.path().string());
-  if (dirs.empty()) throw Error(a.path + ": no session.json here or in its sub-folders");
+  for (const auto& e : fs::directory_iterator(first))
+    if (e.is_directory() && is_frame_input_dir(e.path().string()))
+      dirs.push_back(e.path().string());
+  if (dirs.empty())
+    throw Error(first + ": no session.json or recordings here or in its sub-folders");
   std::sort(dirs.begin(), dirs.end());
-  for (const auto& d : dirs) inspect_session(d, a.all_frames);
+  for (const auto& d : dirs) {
+    const FrameInput in = open_frame_input({d}, a.recording, "inspect");
+    if (in.session)
+      inspect_session(d, a.all_frames);
+    else
+      inspect_recordings(in, a.all_frames);
+  }
 }
 
 }  // namespace
@@ -97,8 +174,13 @@ void run(const InspectArgs& a) {
 void add_inspect_command(CLI::App& app) {
   auto args = std::make_shared<InspectArgs>();
   CLI::App* cmd = app.add_subcommand(
-      "inspect", "Summarise a session (or a folder of sessions) and check that it reads");
-  cmd->add_option("path", args->path, "Session directory, or a folder of them")->required();
+      "inspect",
+      "Summarise a session or recordings (or a folder of sessions) and check that they read");
+  cmd->add_option("input", args->inputs,
+                  "Session folder, recordings (.mkv, .bag; one per camera), a folder of "
+                  "recordings, or a folder of sessions")
+      ->required();
+  add_recording_flags(cmd, args->recording);
   cmd->add_flag("--all-frames", args->all_frames, "Decode every depth frame, not just the first");
   cmd->callback([args] { run(*args); });
 }

@@ -12,6 +12,7 @@
 
 #include "app/commands.h"
 #include "app/dashboard.h"
+#include "app/frame_input.h"
 #include "app/pipeline.h"
 #include "breath/breath_monitor.h"
 #include "calib/calibrate.h"
@@ -30,7 +31,9 @@ namespace breathcam::app {
 namespace {
 
 struct MonitorArgs {
-  std::string source, rig, out, events;
+  std::vector<std::string> inputs;  // a session, recordings, or sim:PRESET[/SESSION]
+  RecordingFlags recording;
+  std::string rig, out, events;
   std::vector<double> roi;
   bool realtime = false;
   double duration_s = 90;  // sim: sources
@@ -129,8 +132,10 @@ struct Opened {
 Opened open_source(const MonitorArgs& a, Dashboard* dash) {
   Opened o;
   const std::string sim_prefix = "sim:";
-  if (a.source.rfind(sim_prefix, 0) == 0) {
-    std::string name = a.source.substr(sim_prefix.size()), which;
+  const std::string& source = a.inputs.front();
+  if (source.rfind(sim_prefix, 0) == 0) {
+    if (a.inputs.size() > 1) throw Error("monitor: a sim: source stands alone");
+    std::string name = source.substr(sim_prefix.size()), which;
     if (const auto slash = name.find('/'); slash != std::string::npos)
       which = name.substr(slash + 1), name = name.substr(0, slash);
     sim::PresetOptions po;
@@ -144,9 +149,9 @@ Opened open_source(const MonitorArgs& a, Dashboard* dash) {
         chosen = &preset->sessions[k];
         break;
       }
-    if (!chosen) throw Error(a.source + ": the preset has no session named " + which);
+    if (!chosen) throw Error(source + ": the preset has no session named " + which);
     auto session = std::make_shared<sim::SimulatedSession>(chosen->spec);
-    o.label = a.source + " (" + chosen->name + ")";
+    o.label = source + " (" + chosen->name + ")";
     o.make_source = [session] { return session->frame_source(); };
     if (!a.rig.empty()) {
       o.rig = read_rig(a.rig);
@@ -164,13 +169,15 @@ Opened open_source(const MonitorArgs& a, Dashboard* dash) {
     };
     o.keep = std::make_shared<Keep>(Keep{preset, session});
   } else {
-    auto session = std::make_shared<Session>(open_session(a.source));
-    if (a.rig.empty()) throw Error("monitor " + a.source + ": --rig RIG.json is required");
+    auto input = std::make_shared<FrameInput>(open_frame_input(a.inputs, a.recording, "monitor"));
+    if (a.rig.empty()) throw Error("monitor " + input->label + ": --rig RIG.json is required");
     o.rig = read_rig(a.rig);
-    o.label = a.source;
-    o.make_source = session_depth_frames(*session);  // `keep` holds the session
-    if (session->roi) o.roi = *session->roi, o.roi_from = "session.json";
-    o.keep = session;
+    o.label = input->label;
+    // `keep` holds the input.
+    o.make_source = [in = input.get()] { return open_frames(*in, false); };
+    if (input->session && input->session->roi)
+      o.roi = *input->session->roi, o.roi_from = "session.json";
+    o.keep = input;
   }
   if (!a.roi.empty()) {
     o.roi = parse_roi_flag(a.roi);
@@ -340,10 +347,11 @@ void add_monitor_command(CLI::App& app) {
   auto a = std::make_shared<MonitorArgs>();
   CLI::App* cmd = app.add_subcommand(
       "monitor", "Live monitoring: breaths, rolling RR / Vt / IT and alarms as frames arrive");
-  cmd->add_option("source", a->source,
-                  "A session directory, or sim:PRESET[/SESSION] (the simulator streaming live), "
-                  "e.g. sim:apnea")
+  cmd->add_option("source", a->inputs,
+                  "A session folder, recordings (.mkv, .bag; one per camera) or a folder of "
+                  "them, or sim:PRESET[/SESSION] (the simulator streaming live), e.g. sim:apnea")
       ->required();
+  add_recording_flags(cmd, a->recording);
   cmd->add_option("--rig", a->rig, "Rig file (sim: sources without it calibrate in memory)");
   cmd->add_flag("--realtime", a->realtime,
                 "Replay at recorded speed (default: as fast as possible)");

@@ -5,8 +5,8 @@
 #include <filesystem>
 
 #include "app/commands.h"
+#include "app/frame_input.h"
 #include "app/pipeline.h"
-#include "app/recording_flags.h"
 #include "io/camera_file.h"
 #include "io/error.h"
 #include "io/session.h"
@@ -26,34 +26,15 @@ struct ProcessArgs {
 };
 
 void run(ProcessArgs a) {
-  const bool recordings = are_recordings(a.inputs);
-  if (!recordings && a.inputs.size() != 1)
-    throw Error(
-        "process: give one session folder, or recording files (.mkv, .bag) only, one "
-        "per camera");
-  if (!recordings && (!a.recording.cameras.empty() || !a.recording.offsets.empty()))
-    throw Error("process: --camera and --offset are for recordings, not a session folder");
-  a.session = a.inputs[0];
-  for (size_t k = 1; k < a.inputs.size(); ++k) a.session += " " + a.inputs[k];
+  const FrameInput input = open_frame_input(a.inputs, a.recording, "process");
+  a.session = input.label;
   const Rig rig = read_rig(a.rig);
-  std::optional<Session> session;
-  SourceFactory frames;
+  // Depth only: the pipeline reads no IR.
+  const SourceFactory frames = [&input] { return open_frames(input, false); };
   std::vector<std::string> names;
-  if (recordings) {
-    // Read directly: the same frames and session times as `import` writes.
-    const RecordingSessionOptions ro = recording_options(a.recording);
-    const std::unique_ptr<FrameSource> probe = open_recordings(a.inputs, ro);
-    for (const CameraInfo& c : probe->cameras()) names.push_back(c.name);
-    frames = [inputs = a.inputs, ro] {
-      RecordingSessionOptions depth_only = ro;
-      depth_only.load_ir = false;
-      return open_recordings(inputs, depth_only);
-    };
-  } else {
-    session = open_session(a.session);
-    for (const auto& c : session->cameras) names.push_back(c.name);
-    frames = session_depth_frames(*session);
-  }
+  for (const CameraInfo& c : input.cameras) names.push_back(c.name);
+  const std::optional<Session>& session = input.session;
+  const bool recordings = !session;
   std::optional<Roi> roi;
   std::string roi_from;
   if (!a.roi.empty()) {
@@ -84,8 +65,9 @@ void add_process_command(CLI::App& app) {
   auto args = std::make_shared<ProcessArgs>();
   CLI::App* cmd = app.add_subcommand(
       "process", "Turn a session's depth frames into the torso volume-time curve");
-  cmd->add_option("session", args->inputs,
-                  "Session directory, or recordings (.mkv, .bag), one per camera")
+  cmd->add_option(
+         "session", args->inputs,
+         "Session folder, recordings (.mkv, .bag; one per camera), or a folder of recordings")
       ->required();
   cmd->add_option("--rig", args->rig, "Rig file from `breathcam calibrate`")->required();
   cmd->add_option("-o,--out", args->out,

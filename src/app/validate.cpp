@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/commands.h"
+#include "app/frame_input.h"
 #include "app/paper_table2.h"
 #include "app/pipeline.h"
 #include "app/table2.h"
@@ -34,11 +35,8 @@ struct ValidateArgs {
 
 Rig calibrate_dir(const std::string& dir, const std::string& out) {
   const Board board = read_board((fs::path(dir) / "board.json").string());
-  const Session session = open_session((fs::path(dir) / "calib").string());
-  SessionSourceOptions so;
-  so.load_ir = true;
-  so.load_color = true;
-  auto source = open_session_source(session, so);
+  const FrameInput calib = open_frame_input({(fs::path(dir) / "calib").string()}, {}, "validate");
+  auto source = open_frames(calib, true, true);
   std::fprintf(stderr, "validate: calibrating from %s/calib…\n", dir.c_str());
   const CalibrationResult r = calibrate(*source, board, {});
   write_rig(out, r.rig);
@@ -56,10 +54,12 @@ void run(const ValidateArgs& a) {
   Rig rig;
   if (!a.rig.empty()) {
     rig = read_rig(a.rig);
-  } else if (fs::exists(dir / "calib" / "session.json") && fs::exists(dir / "board.json")) {
+  } else if (is_frame_input_dir((dir / "calib").string()) && fs::exists(dir / "board.json")) {
     rig = calibrate_dir(a.dir, (out / "rig.json").string());
   } else {
-    throw Error(a.dir + ": no calib/ session with board.json to calibrate from; give --rig");
+    throw Error(
+        a.dir +
+        ": no calib/ (a session or recordings) with board.json to calibrate from; give --rig");
   }
   std::vector<std::string> methods = {a.method};
   if (a.methods == "all") methods = {"heightfield", "poisson"};
@@ -95,11 +95,13 @@ void run(const ValidateArgs& a) {
       std::fprintf(stderr, "validate: %s %zu/%zu: %s\n", method.c_str(), k + 1, sessions.size(),
                    row.name.c_str());
       try {
-        const Session s = open_session(sessions[k].string());
-        row.reference = s.reference;
+        // A session folder, or a folder of recordings with its reference.json.
+        const FrameInput in = open_frame_input({sessions[k].string()}, {}, "validate");
+        row.reference = in.reference;
         if (row.reference) row.paper = paper_row_for(row.name, *row.reference);
         const fs::path sout = out / method / row.name;
-        const PipelineResult r = run_pipeline(session_depth_frames(s), rig, s.roi, po,
+        const PipelineResult r = run_pipeline([&in] { return open_frames(in, false); }, rig,
+                                              in.session ? in.session->roi : std::nullopt, po,
                                               sessions[k].string(), sout.string());
         write_pipeline_outputs(sout.string(), sessions[k].string(), po, r);
         row.result = r.breaths;
@@ -199,7 +201,10 @@ void add_validate_command(CLI::App& app) {
       "validate",
       "Calibrate and process every session of DIR with a reference.json; compare with the "
       "reference and the paper's Table 2");
-  cmd->add_option("dir", args->dir, "Folder of sessions (as written by `breathcam simulate`)")
+  cmd->add_option("dir", args->dir,
+                  "Folder of sessions (as `breathcam simulate` writes), or of folders of "
+                  "recordings, each with its "
+                  "reference.json")
       ->required();
   cmd->add_option("-o,--out", args->out, "Output folder (default DIR/validation)");
   cmd->add_option("--rig", args->rig, "Use this rig instead of calibrating from DIR/calib");

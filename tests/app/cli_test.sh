@@ -154,6 +154,33 @@ if [ -n "$to_mkv" ]; then
   check mkv-process-imported 0 "wrote" -- "$bin" process "$dir/az/imp" --rig "$dir/az/rig.json" -o "$dir/az/out-i"
   cmp -s "$dir/az/out-m/volume.csv" "$dir/az/out-i/volume.csv" && echo "ok   mkv-direct-equals-imported" || { echo "FAIL mkv-direct-equals-imported"; fail=1; }
   cmp -s "$dir/az/out-s/volume.csv" "$dir/az/out-m/volume.csv" && echo "ok   mkv-round-trip-equals-session" || { echo "FAIL mkv-round-trip-equals-session"; diff "$dir/az/out-s/volume.csv" "$dir/az/out-m/volume.csv" | head -3; fail=1; }
+  # The other commands take recordings too: a folder of them (cameras named after the files).
+  mkdir -p "$dir/az/rec/calib" "$dir/az/rec/exp09"
+  cp "$dir/az/board.json" "$dir/az/rec/"
+  cp "$dir/az/exp09/reference.json" "$dir/az/cam0.mkv" "$dir/az/cam1.mkv" "$dir/az/rec/exp09/"
+  for c in cam0 cam1; do "$to_mkv" "$dir/az/calib" $c "$dir/az/rec/calib/$c.mkv" > /dev/null; done
+  check inspect-recordings 0 "cam1 .*640×576 .* 179 .*5.967 " -- "$bin" inspect "$dir/az/rec/exp09"
+  check process-recordings-folder 0 "wrote" -- "$bin" process "$dir/az/rec/exp09" "${offsets[@]}" --rig "$dir/az/rig.json" -o "$dir/az/out-f"
+  cmp -s "$dir/az/out-s/volume.csv" "$dir/az/out-f/volume.csv" && echo "ok   recordings-folder-equals-session" || { echo "FAIL recordings-folder-equals-session"; fail=1; }
+  check monitor-recordings 0 "end of stream" -- "$bin" monitor "$dir/az/cam0.mkv" "$dir/az/cam1.mkv" "${offsets[@]}" --rig "$dir/az/rig.json" -o "$dir/az/out-mon"
+  cmp -s "$dir/az/out-s/volume.csv" "$dir/az/out-mon/volume.csv" && echo "ok   monitor-recordings-equals-session" || { echo "FAIL monitor-recordings-equals-session"; fail=1; }
+  # The board found in the MKVs' IR: the same poses as from the session (two frames a camera).
+  "$bin" calibrate "$dir/az/calib" --board "$dir/az/board.json" --max-frames 2 -o "$dir/az/rig2.json" 2>/dev/null | grep -v '^wrote' > "$dir/az/cal-s.txt"
+  "$bin" calibrate "$dir/az/rec/calib" --board "$dir/az/board.json" --max-frames 2 -o "$dir/az/rig-m.json" 2>/dev/null | grep -v '^wrote' > "$dir/az/cal-m.txt"
+  grep -q "cam0 ↔ cam1: agree" "$dir/az/cal-m.txt" && echo "ok   calibrate-recordings" || { echo "FAIL calibrate-recordings"; cat "$dir/az/cal-m.txt"; fail=1; }
+  cmp -s "$dir/az/cal-s.txt" "$dir/az/cal-m.txt" && echo "ok   calibrate-recordings-equals-session" || { echo "FAIL calibrate-recordings-equals-session"; diff "$dir/az/cal-s.txt" "$dir/az/cal-m.txt" | head -5; fail=1; }
+  check validate-recordings 0 "exp09 .*100.0 .*99\.[0-9]* ± " -- "$bin" validate "$dir/az/rec" --rig "$dir/az/rig.json" -o "$dir/az/val"
+  # And through RealSense's bag (tests/io/session_to_bag.cpp): nanosecond stamps keep the index's times.
+  to_bag=${3:-}
+  if [ -n "$to_bag" ]; then
+    for c in cam0 cam1; do "$to_bag" "$dir/az/exp09" $c "$dir/az/$c.bag" > /dev/null; done
+    check bag-process-direct 0 "wrote" -- "$bin" process "$dir/az/cam0.bag" "$dir/az/cam1.bag" "${offsets[@]}" --rig "$dir/az/rig.json" -o "$dir/az/out-b"
+    cmp -s "$dir/az/out-s/volume.csv" "$dir/az/out-b/volume.csv" && echo "ok   bag-round-trip-equals-session" || { echo "FAIL bag-round-trip-equals-session"; diff "$dir/az/out-s/volume.csv" "$dir/az/out-b/volume.csv" | head -3; fail=1; }
+    check bag-import-sim 0 "2 cameras" -- "$bin" import "$dir/az/cam0.bag" "$dir/az/cam1.bag" "${offsets[@]}" -o "$dir/az/imp-b"
+    check bag-process-imported 0 "wrote" -- "$bin" process "$dir/az/imp-b" --rig "$dir/az/rig.json" -o "$dir/az/out-bi"
+    cmp -s "$dir/az/out-b/volume.csv" "$dir/az/out-bi/volume.csv" && echo "ok   bag-direct-equals-imported" || { echo "FAIL bag-direct-equals-imported"; fail=1; }
+    rm -f "$dir/az/cam0.bag" "$dir/az/cam1.bag"
+  fi
   check process-offset-on-session 1 "for recordings" -- "$bin" process "$dir/az/exp09" --offset cam0=1 --rig "$dir/az/rig.json" -o "$dir/az/out-x"
 fi
 check out-exists 1 "pass --force" -- "$bin" simulate --preset paper-table1 --experiments 14 --duration 0.2 --out "$dir/sim"

@@ -31,8 +31,8 @@ struct CalibrateArgs {
 
 void run(const CalibrateArgs& a) {
   const Board board = read_board(a.board);
-  const FrameInput input = open_frame_input(a.inputs, a.recording, "calibrate");
-  auto source = open_frames(input, true, true);
+  const FrameInput input = open_frame_input(a.inputs, a.recording, "calibrate", {true, true});
+  auto source = open_frames(input);
   CalibrationOptions o;
   o.method = parse_calibration_method(a.method);
   o.min_corners = a.min_corners;

@@ -29,9 +29,10 @@ bool is_frame_input_dir(const std::string& dir) {
 }
 
 FrameInput open_frame_input(const std::vector<std::string>& inputs, const RecordingFlags& flags,
-                            const std::string& command) {
+                            const std::string& command, const FrameInputOptions& options) {
   if (inputs.empty()) throw Error(command + ": no input given");
   FrameInput in;
+  in.options = options;
   const bool one_dir = inputs.size() == 1 && fs::is_directory(inputs[0]);
   if (one_dir && fs::exists(fs::path(inputs[0]) / "session.json")) {
     if (!flags.cameras.empty() || !flags.offsets.empty())
@@ -62,20 +63,21 @@ FrameInput open_frame_input(const std::vector<std::string>& inputs, const Record
     for (const std::string& p : inputs) in.label += (in.label.empty() ? "" : " ") + p;
   }
   in.recording = recording_options(flags);
-  in.cameras = open_recordings(in.recordings, in.recording)->cameras();
+  in.recording.load_ir = options.load_ir;
+  in.opened = open_recordings(in.recordings, in.recording);
+  in.cameras = in.opened->cameras();
   return in;
 }
 
-std::unique_ptr<FrameSource> open_frames(const FrameInput& in, bool load_ir, bool load_color) {
+std::unique_ptr<FrameSource> open_frames(const FrameInput& in) {
   if (in.session) {
     SessionSourceOptions so;
-    so.load_ir = load_ir;
-    so.load_color = load_color;
+    so.load_ir = in.options.load_ir;
+    so.load_color = in.options.load_color;
     return open_session_source(*in.session, so);
   }
-  RecordingSessionOptions o = in.recording;
-  o.load_ir = load_ir;
-  return open_recordings(in.recordings, o);
+  if (in.opened) return std::move(in.opened);
+  return open_recordings(in.recordings, in.recording);
 }
 
 }  // namespace breathcam::app

@@ -14,6 +14,11 @@
 
 namespace breathcam::app {
 
+struct FrameInputOptions {
+  bool load_ir = false;     ///< attach IR images (calibrate: the board is found in them)
+  bool load_color = false;  ///< attach colour images (sessions only)
+};
+
 struct FrameInput {
   std::string label;                    ///< for messages: the folder, or the files
   std::optional<Session> session;       ///< a session folder (its roi, notes, reference)
@@ -21,6 +26,10 @@ struct FrameInput {
   RecordingSessionOptions recording;    ///< how they are read together
   std::vector<CameraInfo> cameras;      ///< names and intrinsics, in the frames' camera order
   std::optional<Reference> reference;   ///< session.json's folder or the recordings' reference.json
+  FrameInputOptions options;
+  /// The recordings as opened to learn their cameras, handed to the first
+  /// open_frames (a bag's opening reads every depth message's header).
+  mutable std::unique_ptr<FrameSource> opened;
 };
 
 /// True when `dir` is a session folder or a folder holding recordings.
@@ -30,10 +39,9 @@ bool is_frame_input_dir(const std::string& dir);
 /// .bag files, sorted by name), or recording files. Recording flags are
 /// refused for a session. Errors name `command` and what was wrong.
 FrameInput open_frame_input(const std::vector<std::string>& inputs, const RecordingFlags& flags,
-                            const std::string& command);
+                            const std::string& command, const FrameInputOptions& options = {});
 
-/// The input's frames from the start, with IR (and colour, sessions only) when asked.
-std::unique_ptr<FrameSource> open_frames(const FrameInput& input, bool load_ir,
-                                         bool load_color = false);
+/// The input's frames from the start, with the images `options` asked for.
+std::unique_ptr<FrameSource> open_frames(const FrameInput& input);
 
 }  // namespace breathcam::app

@@ -112,7 +112,7 @@ void inspect_recordings(const FrameInput& in, bool all_frames) {
   std::vector<double> valid(nc, 0);
   std::vector<int64_t> checked(nc, 0);
   std::vector<uint16_t> lo(nc, 65535), hi(nc, 0);
-  const std::unique_ptr<FrameSource> src = open_frames(in, true);
+  const std::unique_ptr<FrameSource> src = open_frames(in);
   while (auto f = src->next()) {
     const size_t c = f->camera;
     times[c].push_back(f->t_s);
@@ -145,7 +145,7 @@ void run(const InspectArgs& a) {
   const std::string& first = a.inputs.front();
   if (!fs::exists(first)) throw Error(first + ": not found (no session.json, no recording)");
   if (a.inputs.size() > 1 || is_frame_input_dir(first) || !fs::is_directory(first)) {
-    const FrameInput in = open_frame_input(a.inputs, a.recording, "inspect");
+    const FrameInput in = open_frame_input(a.inputs, a.recording, "inspect", {true, false});
     if (in.session)
       inspect_session(first, a.all_frames);
     else
@@ -161,7 +161,7 @@ void run(const InspectArgs& a) {
     throw Error(first + ": no session.json or recordings here or in its sub-folders");
   std::sort(dirs.begin(), dirs.end());
   for (const auto& d : dirs) {
-    const FrameInput in = open_frame_input({d}, a.recording, "inspect");
+    const FrameInput in = open_frame_input({d}, a.recording, "inspect", {true, false});
     if (in.session)
       inspect_session(d, a.all_frames);
     else

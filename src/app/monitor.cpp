@@ -174,7 +174,7 @@ Opened open_source(const MonitorArgs& a, Dashboard* dash) {
     o.rig = read_rig(a.rig);
     o.label = input->label;
     // `keep` holds the input.
-    o.make_source = [in = input.get()] { return open_frames(*in, false); };
+    o.make_source = [in = input.get()] { return open_frames(*in); };
     if (input->session && input->session->roi)
       o.roi = *input->session->roi, o.roi_from = "session.json";
     o.keep = input;

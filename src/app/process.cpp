@@ -30,7 +30,7 @@ void run(ProcessArgs a) {
   a.session = input.label;
   const Rig rig = read_rig(a.rig);
   // Depth only: the pipeline reads no IR.
-  const SourceFactory frames = [&input] { return open_frames(input, false); };
+  const SourceFactory frames = [&input] { return open_frames(input); };
   std::vector<std::string> names;
   for (const CameraInfo& c : input.cameras) names.push_back(c.name);
   const std::optional<Session>& session = input.session;

@@ -35,8 +35,9 @@ struct ValidateArgs {
 
 Rig calibrate_dir(const std::string& dir, const std::string& out) {
   const Board board = read_board((fs::path(dir) / "board.json").string());
-  const FrameInput calib = open_frame_input({(fs::path(dir) / "calib").string()}, {}, "validate");
-  auto source = open_frames(calib, true, true);
+  const FrameInput calib =
+      open_frame_input({(fs::path(dir) / "calib").string()}, {}, "validate", {true, true});
+  auto source = open_frames(calib);
   std::fprintf(stderr, "validate: calibrating from %s/calib…\n", dir.c_str());
   const CalibrationResult r = calibrate(*source, board, {});
   write_rig(out, r.rig);
@@ -100,7 +101,7 @@ void run(const ValidateArgs& a) {
         row.reference = in.reference;
         if (row.reference) row.paper = paper_row_for(row.name, *row.reference);
         const fs::path sout = out / method / row.name;
-        const PipelineResult r = run_pipeline([&in] { return open_frames(in, false); }, rig,
+        const PipelineResult r = run_pipeline([&in] { return open_frames(in); }, rig,
                                               in.session ? in.session->roi : std::nullopt, po,
                                               sessions[k].string(), sout.string());
         write_pipeline_outputs(sout.string(), sessions[k].string(), po, r);

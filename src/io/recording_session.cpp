@@ -58,10 +58,12 @@ class MergedSource : public FrameSource {
 
   const std::vector<CameraInfo>& cameras() const override { return cameras_; }
   int64_t size_hint() const override { return size_hint_; }
+  // The sources' warnings, each taken once, in the order they were noticed.
   const std::vector<std::string>& warnings() const override {
-    warnings_.clear();
-    for (const Input& in : inputs_)
-      warnings_.insert(warnings_.end(), in.source->warnings().begin(), in.source->warnings().end());
+    for (size_t k = 0; k < inputs_.size(); ++k) {
+      const std::vector<std::string>& w = inputs_[k].source->warnings();
+      for (; seen_[k] < w.size(); ++seen_[k]) warnings_.push_back(w[seen_[k]]);
+    }
     return warnings_;
   }
 
@@ -85,6 +87,7 @@ class MergedSource : public FrameSource {
   std::vector<CameraInfo> cameras_;
   int64_t size_hint_ = 0;
   mutable std::vector<std::string> warnings_;
+  mutable std::vector<size_t> seen_ = std::vector<size_t>(inputs_.size(), 0);
 };
 
 }  // namespace

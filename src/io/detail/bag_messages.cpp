@@ -109,59 +109,92 @@ bool chunk_size_plausible(const std::string& compression, uint32_t size, uint32_
   return size <= (1u << 30);
 }
 
-// Why the file's top-level records do not fit it (a length past its end, an
-// index_pos that is not a record's start), or "" when they do.
-std::string records_misfit(const std::string& path) {
+// A top-level record of the file, at byte `pos`, with its op code (0: none).
+struct TopRecord {
+  uint64_t pos = 0;
+  Record record;
+  char op = 0;
+};
+
+// The data of a top-level record, read from `in`; false when the file ends first.
+bool read_data(std::ifstream& in, const TopRecord& t, std::vector<uint8_t>& out) {
+  out.resize(t.record.data_len);
+  return in.seekg(static_cast<std::streamoff>(t.record.data_pos)) &&
+         (out.empty() || in.read(reinterpret_cast<char*>(out.data()), out.size()));
+}
+
+// Walks the file's top-level records from after its version line: each one
+// that fits the file and whose header parses goes to `visit` (with the open
+// file), which returns "" to go on or why to stop. Returns why the walk
+// stopped: "" at the file's end, else the first record that does not fit or
+// parse, or visit's reason. Both the check before librosbag and the salvage
+// of a damaged file read the records this way.
+template <class Visit>
+std::string walk_records(const std::string& path, Visit&& visit) {
   std::ifstream in(path, std::ios::binary);
   const uint64_t size = std::filesystem::file_size(path);
-  uint64_t pos = kVersion200.size(), index_pos = 0;
-  std::set<uint64_t> starts;
   std::vector<uint8_t> head;
-  bool first = true;
-  while (pos < size) {
-    starts.insert(pos);
+  for (uint64_t pos = kVersion200.size(); pos < size;) {
+    const std::string at = " at byte " + std::to_string(pos);
     uint8_t b[4];
     if (pos + 4 > size || !in.seekg(static_cast<std::streamoff>(pos)) ||
         !in.read(reinterpret_cast<char*>(b), 4))
-      return "a record is cut short at byte " + std::to_string(pos);
+      return "a record is cut short" + at;
     const uint32_t hlen = le32(b);
     if (pos + 8 + static_cast<uint64_t>(hlen) > size)
-      return "the record at byte " + std::to_string(pos) + " runs past the end of the file";
-    head.resize(hlen + 4);
+      return "the record" + at + " runs past the end of the file";
+    head.resize(static_cast<size_t>(hlen) + 4);
     if (!in.read(reinterpret_cast<char*>(head.data()), hlen + 4))
-      return "a record is cut short at byte " + std::to_string(pos);
-    const uint64_t dlen = le32(&head[hlen]);
-    if (pos + 8 + hlen + dlen > size)
-      return "the record at byte " + std::to_string(pos) + " runs past the end of the file";
-    ros::M_string fields;
-    if (!parse_fields(head.data(), hlen, fields))
-      return "the record at byte " + std::to_string(pos) + " has a corrupt header";
-    const std::string op = field(fields, rosbag::OP_FIELD_NAME).value_or("");
-    if (op.size() == 1 && op[0] == static_cast<char>(rosbag::OP_CONNECTION)) {
+      return "a record is cut short" + at;
+    TopRecord t;
+    t.pos = pos;
+    t.record.data_len = le32(&head[hlen]);
+    t.record.data_pos = pos + 8 + hlen;
+    if (t.record.data_pos + t.record.data_len > size)
+      return "the record" + at + " runs past the end of the file";
+    if (!parse_fields(head.data(), hlen, t.record.fields))
+      return "the record" + at + " has a corrupt header";
+    const std::string op = field(t.record.fields, rosbag::OP_FIELD_NAME).value_or("");
+    t.op = op.size() == 1 ? op[0] : 0;
+    if (std::string why = visit(t, in); !why.empty()) return why;
+    pos = t.record.data_pos + t.record.data_len;
+  }
+  return "";
+}
+
+// Why the file's top-level records do not fit it (a length past its end, an
+// index_pos that is not a record's start, data librosbag would misread), or
+// "" when they do.
+std::string records_misfit(const std::string& path) {
+  uint64_t index_pos = 0;
+  std::set<uint64_t> starts;
+  std::vector<uint8_t> data;
+  const std::string why = walk_records(path, [&](const TopRecord& t, std::ifstream& in) {
+    const std::string at = " at byte " + std::to_string(t.pos);
+    if (starts.empty()) {
+      const auto v = field(t.record.fields, rosbag::INDEX_POS_FIELD_NAME);
+      if (!v || v->size() != 8) return std::string("the file header has no index position");
+      std::memcpy(&index_pos, v->data(), 8);
+    }
+    starts.insert(t.pos);
+    if (t.op == static_cast<char>(rosbag::OP_CONNECTION)) {
       // Its data is a header too, which librosbag parses with roscpp's
       // unchecked parser (found by fuzz_bag).
-      std::vector<uint8_t> data(dlen);
       ros::M_string inner;
-      if (dlen > 0 && !in.read(reinterpret_cast<char*>(data.data()), dlen))
-        return "a record is cut short at byte " + std::to_string(pos);
-      if (!parse_fields(data.data(), static_cast<uint32_t>(dlen), inner))
-        return "the connection record at byte " + std::to_string(pos) + " is corrupt";
+      if (!read_data(in, t, data)) return "a record is cut short" + at;
+      if (!parse_fields(data.data(), t.record.data_len, inner))
+        return "the connection record" + at + " is corrupt";
     }
-    if (op.size() == 1 && op[0] == static_cast<char>(rosbag::OP_CHUNK)) {
-      const auto chunk_size = field32(fields, rosbag::SIZE_FIELD_NAME);
+    if (t.op == static_cast<char>(rosbag::OP_CHUNK)) {
+      const auto chunk_size = field32(t.record.fields, rosbag::SIZE_FIELD_NAME);
       if (!chunk_size ||
-          !chunk_size_plausible(field(fields, rosbag::COMPRESSION_FIELD_NAME).value_or(""),
-                                *chunk_size, static_cast<uint32_t>(dlen)))
-        return "the chunk at byte " + std::to_string(pos) + " claims an implausible size";
+          !chunk_size_plausible(field(t.record.fields, rosbag::COMPRESSION_FIELD_NAME).value_or(""),
+                                *chunk_size, t.record.data_len))
+        return "the chunk" + at + " claims an implausible size";
     }
-    if (first) {
-      const auto v = field(fields, rosbag::INDEX_POS_FIELD_NAME);
-      if (!v || v->size() != 8) return "the file header has no index position";
-      std::memcpy(&index_pos, v->data(), 8);
-      first = false;
-    }
-    pos += 8 + hlen + dlen;
-  }
+    return std::string();
+  });
+  if (!why.empty()) return why;
   if (index_pos == 0) return "the file has no index (never closed)";
   if (!starts.count(index_pos))
     return "its index position (byte " + std::to_string(index_pos) + ") is not a record's start";
@@ -230,56 +263,24 @@ class BagMessages::Impl {
     s.file_bytes = std::filesystem::file_size(path);
     s.read_bytes = kVersion200.size();
     file.openRead(path);
-    uint64_t pos = kVersion200.size();
-    std::vector<uint8_t> head;
-    for (;;) {
-      if (pos == s.file_bytes) {
-        s.stop = "the file ends, with no index";
-        break;
+    std::vector<uint8_t> data;
+    s.stop = walk_records(path, [&](const TopRecord& t, std::ifstream& in) {
+      const std::string at = " at byte " + std::to_string(t.pos);
+      if (t.op == static_cast<char>(rosbag::OP_FILE_HEADER) &&
+          !field(t.record.fields, rosbag::ENCRYPTOR_FIELD_NAME).value_or("").empty())
+        return std::string("it is encrypted");
+      if (t.op == static_cast<char>(rosbag::OP_CONNECTION)) {
+        if (!read_data(in, t, data)) return "a record is cut short" + at;
+        add_connection(t.record.fields, data);
       }
-      Record r;
-      if (pos + 4 > s.file_bytes) {
-        s.stop = "a record is cut short at byte " + std::to_string(pos);
-        break;
-      }
-      read_at(pos, 4, head);
-      const uint32_t hlen = le32(head.data());
-      if (pos + 8 + hlen > s.file_bytes) {
-        s.stop = "a record is cut short at byte " + std::to_string(pos);
-        break;
-      }
-      read_at(pos + 4, hlen + 4, head);
-      r.data_len = le32(&head[hlen]);
-      r.data_pos = pos + 8 + hlen;
-      if (!parse_fields(head.data(), hlen, r.fields)) {
-        s.stop = "the record at byte " + std::to_string(pos) + " is corrupt";
-        break;
-      }
-      if (r.data_pos + r.data_len > s.file_bytes) {
-        s.stop = "a record is cut short at byte " + std::to_string(pos);
-        break;
-      }
-      const std::string op = field(r.fields, rosbag::OP_FIELD_NAME).value_or("");
-      if (op.size() == 1 && op[0] == static_cast<char>(rosbag::OP_FILE_HEADER) &&
-          field(r.fields, rosbag::ENCRYPTOR_FIELD_NAME).value_or("").size() > 0) {
-        s.stop = "it is encrypted";
-        break;
-      }
-      if (op.size() == 1 && op[0] == static_cast<char>(rosbag::OP_CONNECTION)) {
-        std::vector<uint8_t> data;
-        read_at(r.data_pos, r.data_len, data);
-        add_connection(r.fields, data);
-      }
-      if (op.size() == 1 && op[0] == static_cast<char>(rosbag::OP_CHUNK)) {
-        if (!add_chunk(r)) {
-          s.stop = "the chunk at byte " + std::to_string(pos) + " is corrupt";
-          break;
-        }
-        s.read_bytes = r.data_pos + r.data_len;
+      if (t.op == static_cast<char>(rosbag::OP_CHUNK)) {
+        if (!add_chunk(t.record)) return "the chunk" + at + " is corrupt";
+        s.read_bytes = t.record.data_pos + t.record.data_len;
         ++s.chunks;
       }
-      pos = r.data_pos + r.data_len;
-    }
+      return std::string();
+    });
+    if (s.stop.empty()) s.stop = "the file ends, with no index";
     std::stable_sort(salvaged.begin(), salvaged.end(),
                      [](const auto& a, const auto& b) { return a.record_ns < b.record_ns; });
     for (const auto& [id, t] : connections) add_topic(t);

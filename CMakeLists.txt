@@ -54,6 +54,8 @@ add_subdirectory(src/volume)
 add_subdirectory(src/breath)
 add_subdirectory(src/report)
 add_subdirectory(src/sim)
+# Not a stage: the transport between capture agents and a server.
+add_subdirectory(src/net)
 add_subdirectory(src/app)
 
 if(BREATHCAM_BUILD_TESTS)

@@ -19,6 +19,8 @@ packages=(
   # RealSense bags (io/bag_recording.h). python3-rosbag, not needed here, re-derives
   # the figures its tests check (tests/io/bag_recording_test.cpp).
   librosbag-storage-dev libroscpp-core-dev libsensor-msgs-dev
+  # Capture agents and the server (net/): ZeroMQ and its C++ binding.
+  libzmq3-dev cppzmq-dev
   chromium
 )
 

@@ -5,12 +5,14 @@
 
 #include "app/commands.h"
 #include "app/frame_input.h"
+#include "app/stop_signal.h"
 #include "calib/calibrate.h"
 #include "io/board_file.h"
 #include "io/camera_file.h"
 #include "io/error.h"
 #include "io/frame_source.h"
 #include "io/session.h"
+#include "net/network_source.h"
 
 namespace fs = std::filesystem;
 
@@ -21,6 +23,8 @@ namespace {
 struct CalibrateArgs {
   std::vector<std::string> inputs;
   RecordingFlags recording;
+  std::vector<std::string> subscribe;  // capture agents instead of inputs
+  double duration_s = 10;              // …and how long to take frames from them
   std::string board;
   std::string out;
   std::string method = "pattern";
@@ -31,22 +35,42 @@ struct CalibrateArgs {
 
 void run(const CalibrateArgs& a) {
   const Board board = read_board(a.board);
-  const FrameInput input = open_frame_input(a.inputs, a.recording, "calibrate", {true, true});
-  auto source = open_frames(input);
+  std::unique_ptr<FrameSource> source;
+  std::string label;
+  if (!a.subscribe.empty()) {
+    if (!a.inputs.empty()) throw Error("calibrate: give a session or --subscribe, not both");
+    // The board from the agents' IR: frames for --duration seconds (or until they stop).
+    catch_stop_signals();
+    net::NetworkSourceOptions no;
+    no.duration_s = a.duration_s;
+    no.idle_end_s = 2;
+    no.stop = stop_requested;
+    source = net::open_network_source(a.subscribe, no);
+    for (const std::string& e : a.subscribe) label += (label.empty() ? "" : " ") + e;
+  } else {
+    if (a.inputs.empty()) throw Error("calibrate: give a calibration session or --subscribe");
+    const FrameInput input = open_frame_input(a.inputs, a.recording, "calibrate", {true, true});
+    source = open_frames(input);
+    label = input.label;
+  }
   CalibrationOptions o;
   o.method = parse_calibration_method(a.method);
   o.min_corners = a.min_corners;
   o.max_frames = a.max_frames;
   o.depth_offset_sigma_mm = a.depth_offset_sigma_mm;
   std::fprintf(stderr, "calibrate: %s, %zu cameras, board %d×%d × %.0f mm %s, method %s\n",
-               input.label.c_str(), input.cameras.size(), board.squares_x, board.squares_y,
+               label.c_str(), source->cameras().size(), board.squares_x, board.squares_y,
                board.square_length_m * 1000, board.dictionary.c_str(), a.method.c_str());
   const auto t0 = std::chrono::steady_clock::now();
   const CalibrationResult r = calibrate(*source, board, o, [&](int64_t done, int64_t total) {
-    std::fprintf(stderr, "\rcalibrate: %lld/%lld frames", static_cast<long long>(done),
-                 static_cast<long long>(total));
+    if (total < 0)  // a live stream
+      std::fprintf(stderr, "\rcalibrate: %lld frames", static_cast<long long>(done));
+    else
+      std::fprintf(stderr, "\rcalibrate: %lld/%lld frames", static_cast<long long>(done),
+                   static_cast<long long>(total));
     if (done == total) std::fprintf(stderr, "\n");
   });
+  if (source->size_hint() < 0) std::fprintf(stderr, "\n");
   write_rig(a.out, r.rig);
   const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
@@ -94,8 +118,13 @@ void add_calibrate_command(CLI::App& app) {
       "Find every camera's pose from a session of the ChArUco board on the bed; write a rig file");
   cmd->add_option("session", args->inputs,
                   "Calibration session, or recordings (.mkv, .bag; one per camera) or a folder "
-                  "of them: the board on the mattress, IR (or colour) and depth")
-      ->required();
+                  "of them: the board on the mattress, IR (or colour) and depth");
+  cmd->add_option("--subscribe", args->subscribe,
+                  "Capture agents' endpoints instead (breathcam capture --publish; repeatable)");
+  cmd->add_option("--duration", args->duration_s,
+                  "--subscribe: seconds of frames to take from the agents")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--board", args->board, "Board file (board.json)")->required();
   cmd->add_option("-o,--out", args->out,
                   "Rig file to write (rig.json); written only if every camera calibrates")

@@ -13,5 +13,7 @@ void add_demo_command(CLI::App& app);
 void add_monitor_command(CLI::App& app);
 void add_analyse_command(CLI::App& app);
 void add_import_command(CLI::App& app);
+void add_capture_command(CLI::App& app);
+void add_record_command(CLI::App& app);
 
 }  // namespace breathcam::app

@@ -3,9 +3,9 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <random>
 
 #include "app/commands.h"
+#include "app/partial_folder.h"
 #include "app/recording_flags.h"
 #include "io/error.h"
 #include "io/recording_session.h"
@@ -26,64 +26,49 @@ struct ImportArgs {
 };
 
 void run(const ImportArgs& a) {
-  if (fs::exists(a.out) && !(fs::is_directory(a.out) && fs::is_empty(a.out)) && !a.force)
-    throw Error(a.out + ": exists; choose another -o or pass --force to replace it");
+  PartialFolder out(a.out, a.force);  // no partial session left behind
   RecordingSessionOptions o = recording_options(a.flags);
   o.load_ir = !a.no_ir;
   std::unique_ptr<FrameSource> source = open_recordings(a.recordings, o);
 
-  // Written beside the target and moved into place at the end: an import that
-  // fails leaves no partial session behind.
-  const fs::path target = fs::absolute(a.out).lexically_normal();
-  const fs::path partial =
-      target.parent_path() /
-      (target.filename().string() + ".partial-" + std::to_string(std::random_device{}() % 1000000));
-  fs::create_directories(target.parent_path());
-  try {
-    std::vector<std::string> names;
-    std::vector<Intrinsics> intrinsics;
-    for (const CameraInfo& c : source->cameras()) {
-      names.push_back(c.name);
-      intrinsics.push_back(c.intrinsics);
-    }
-    SessionWriterOptions wo;
-    wo.notes = "imported by breathcam import from";
-    for (const std::string& r : a.recordings) wo.notes += " " + fs::path(r).filename().string();
-    SessionWriter writer(partial.string(), names, intrinsics, wo);
-    const int64_t total = source->size_hint();
-    std::vector<int64_t> written(names.size(), 0);
-    int64_t n = 0;
-    auto last = std::chrono::steady_clock::now();
-    while (auto f = source->next()) {
-      const int64_t k = written[f->camera]++;
-      writer.add_depth(f->camera, k, f->t_s, f->depth);
-      if (f->ir) writer.add_ir(f->camera, k, f->t_s, *f->ir);
-      ++n;
-      const auto now = std::chrono::steady_clock::now();
-      if (now - last > std::chrono::seconds(2)) {
-        last = now;
-        if (total > 0)
-          std::fprintf(stderr, "import: %lld of %lld frames (%.0f %%)\n", static_cast<long long>(n),
-                       static_cast<long long>(total), 100.0 * n / total);
-        else
-          std::fprintf(stderr, "import: %lld frames\n", static_cast<long long>(n));
-      }
-    }
-    writer.finish();
-    for (const std::string& w : source->warnings())
-      std::fprintf(stderr, "import: warning: %s\n", w.c_str());
-    if (fs::exists(target)) fs::remove_all(target);
-    fs::rename(partial, target);
-    std::printf("wrote %s: %zu camera%s, %lld frames (", a.out.c_str(), names.size(),
-                names.size() == 1 ? "" : "s", static_cast<long long>(n));
-    for (size_t c = 0; c < names.size(); ++c)
-      std::printf("%s%s %lld", c ? ", " : "", names[c].c_str(), static_cast<long long>(written[c]));
-    std::printf(")\n");
-  } catch (...) {
-    std::error_code ec;
-    fs::remove_all(partial, ec);
-    throw;
+  std::vector<std::string> names;
+  std::vector<Intrinsics> intrinsics;
+  for (const CameraInfo& c : source->cameras()) {
+    names.push_back(c.name);
+    intrinsics.push_back(c.intrinsics);
   }
+  SessionWriterOptions wo;
+  wo.notes = "imported by breathcam import from";
+  for (const std::string& r : a.recordings) wo.notes += " " + fs::path(r).filename().string();
+  SessionWriter writer(out.path(), names, intrinsics, wo);
+  const int64_t total = source->size_hint();
+  std::vector<int64_t> written(names.size(), 0);
+  int64_t n = 0;
+  auto last = std::chrono::steady_clock::now();
+  while (auto f = source->next()) {
+    const int64_t k = written[f->camera]++;
+    writer.add_depth(f->camera, k, f->t_s, f->depth);
+    if (f->ir) writer.add_ir(f->camera, k, f->t_s, *f->ir);
+    ++n;
+    const auto now = std::chrono::steady_clock::now();
+    if (now - last > std::chrono::seconds(2)) {
+      last = now;
+      if (total > 0)
+        std::fprintf(stderr, "import: %lld of %lld frames (%.0f %%)\n", static_cast<long long>(n),
+                     static_cast<long long>(total), 100.0 * n / total);
+      else
+        std::fprintf(stderr, "import: %lld frames\n", static_cast<long long>(n));
+    }
+  }
+  writer.finish();
+  for (const std::string& w : source->warnings())
+    std::fprintf(stderr, "import: warning: %s\n", w.c_str());
+  out.commit();
+  std::printf("wrote %s: %zu camera%s, %lld frames (", a.out.c_str(), names.size(),
+              names.size() == 1 ? "" : "s", static_cast<long long>(n));
+  for (size_t c = 0; c < names.size(); ++c)
+    std::printf("%s%s %lld", c ? ", " : "", names[c].c_str(), static_cast<long long>(written[c]));
+  std::printf(")\n");
 }
 
 }  // namespace

@@ -51,6 +51,8 @@ int main(int argc, char** argv) {
   breathcam::app::add_monitor_command(app);
   breathcam::app::add_analyse_command(app);
   breathcam::app::add_import_command(app);
+  breathcam::app::add_capture_command(app);
+  breathcam::app::add_record_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

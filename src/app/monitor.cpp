@@ -14,11 +14,14 @@
 #include "app/dashboard.h"
 #include "app/frame_input.h"
 #include "app/pipeline.h"
+#include "app/sim_source.h"
+#include "app/stop_signal.h"
 #include "breath/breath_monitor.h"
 #include "calib/calibrate.h"
 #include "io/camera_file.h"
 #include "io/error.h"
 #include "io/session.h"
+#include "net/network_source.h"
 #include "sim/presets.h"
 #include "volume/auto_roi.h"
 
@@ -31,7 +34,8 @@ namespace breathcam::app {
 namespace {
 
 struct MonitorArgs {
-  std::vector<std::string> inputs;  // a session, recordings, or sim:PRESET[/SESSION]
+  std::vector<std::string> inputs;     // a session, recordings, or sim:PRESET[/SESSION]
+  std::vector<std::string> subscribe;  // or capture agents' endpoints
   RecordingFlags recording;
   std::string rig, out, events;
   std::vector<double> roi;
@@ -129,29 +133,48 @@ struct Opened {
   std::shared_ptr<void> keep;  // owns what make_source refers to
 };
 
+// A live stream cannot start over: each opening continues where the last
+// one stopped (the ROI search takes the stream's first seconds).
+class Continued : public FrameSource {
+ public:
+  explicit Continued(std::shared_ptr<FrameSource> s) : s_(std::move(s)) {}
+  const std::vector<CameraInfo>& cameras() const override { return s_->cameras(); }
+  std::optional<Frame> next() override { return s_->next(); }
+  const std::vector<std::string>& warnings() const override { return s_->warnings(); }
+
+ private:
+  std::shared_ptr<FrameSource> s_;
+};
+
 Opened open_source(const MonitorArgs& a, Dashboard* dash) {
   Opened o;
-  const std::string sim_prefix = "sim:";
+  if (!a.subscribe.empty()) {
+    if (!a.inputs.empty()) throw Error("monitor: give a source or --subscribe, not both");
+    if (a.rig.empty()) throw Error("monitor --subscribe: --rig RIG.json is required");
+    o.rig = read_rig(a.rig);
+    if (dash) dash->status("waiting for the capture agents");
+    net::NetworkSourceOptions no;
+    no.stop = stop_requested;
+    std::shared_ptr<FrameSource> live = net::open_network_source(a.subscribe, no);
+    for (const std::string& e : a.subscribe) o.label += (o.label.empty() ? "" : " ") + e;
+    o.make_source = [live] { return std::make_unique<Continued>(live); };
+    o.keep = live;
+    if (!a.roi.empty()) o.roi = parse_roi_flag(a.roi), o.roi_from = "--roi";
+    return o;
+  }
+  if (a.inputs.empty())
+    throw Error("monitor: give a source (a session, recordings, sim:…) or --subscribe");
   const std::string& source = a.inputs.front();
-  if (source.rfind(sim_prefix, 0) == 0) {
+  if (is_sim_source(source)) {
     if (a.inputs.size() > 1) throw Error("monitor: a sim: source stands alone");
-    std::string name = source.substr(sim_prefix.size()), which;
-    if (const auto slash = name.find('/'); slash != std::string::npos)
-      which = name.substr(slash + 1), name = name.substr(0, slash);
     sim::PresetOptions po;
     po.duration_s = a.duration_s;
     po.seed = a.seed;
     po.fps = a.fps;
-    auto preset = std::make_shared<sim::Preset>(sim::make_preset(name, po));
-    const sim::NamedSession* chosen = nullptr;
-    for (size_t k = 1; k < preset->sessions.size(); ++k)
-      if (which.empty() || preset->sessions[k].name == which) {
-        chosen = &preset->sessions[k];
-        break;
-      }
-    if (!chosen) throw Error(source + ": the preset has no session named " + which);
-    auto session = std::make_shared<sim::SimulatedSession>(chosen->spec);
-    o.label = source + " (" + chosen->name + ")";
+    const SimSource sim = open_sim_source(source, po);
+    const std::shared_ptr<sim::Preset> preset = sim.preset;
+    const std::shared_ptr<sim::SimulatedSession> session = sim.session;
+    o.label = source + " (" + sim.session_name + ")";
     o.make_source = [session] { return session->frame_source(); };
     if (!a.rig.empty()) {
       o.rig = read_rig(a.rig);
@@ -187,6 +210,7 @@ Opened open_source(const MonitorArgs& a, Dashboard* dash) {
 }
 
 void run(const MonitorArgs& a) {
+  catch_stop_signals();
   if (a.pipeline.method != "heightfield")
     throw Error("monitor: only --method heightfield runs live (poisson takes about 1 s a sample)");
   // The page comes up first, so a browser can wait through calibration and the ROI search.
@@ -254,7 +278,10 @@ void run(const MonitorArgs& a) {
   };
   int64_t frames = 0;
   std::vector<std::string> cameras_stopped;
-  while (auto f = source->next()) {
+  // Ctrl-C (or SIGTERM) ends the stream: everything so far is summarised and written.
+  while (!stop_requested()) {
+    std::optional<Frame> f = source->next();
+    if (!f) break;
     if (!t0) t0 = f->t_s;
     if (a.realtime)
       std::this_thread::sleep_until(wall0 + std::chrono::duration_cast<Clock::duration>(
@@ -349,8 +376,10 @@ void add_monitor_command(CLI::App& app) {
       "monitor", "Live monitoring: breaths, rolling RR / Vt / IT and alarms as frames arrive");
   cmd->add_option("source", a->inputs,
                   "A session folder, recordings (.mkv, .bag; one per camera) or a folder of "
-                  "them, or sim:PRESET[/SESSION] (the simulator streaming live), e.g. sim:apnea")
-      ->required();
+                  "them, or sim:PRESET[/SESSION] (the simulator streaming live), e.g. sim:apnea");
+  cmd->add_option("--subscribe", a->subscribe,
+                  "Capture agents' endpoints instead of a source (breathcam capture --publish; "
+                  "repeatable, one per agent)");
   add_recording_flags(cmd, a->recording);
   cmd->add_option("--rig", a->rig, "Rig file (sim: sources without it calibrate in memory)");
   cmd->add_flag("--realtime", a->realtime,

@@ -99,6 +99,41 @@ grep -q '"fit_rms_ml"' "$dir/mon-a/report.json" && echo "ok   analyse-fit-rms" |
 check monitor-session 0 "latency, frame in" -- "$bin" monitor "$dir/mon/exp10" --rig "$dir/mon/exp10/truth/rig.json" --roi $roi10 -o "$dir/mon-m"
 cmp -s "$dir/mon-p/report.json" "$dir/mon-m/report.json" && cmp -s "$dir/mon-p/volume.csv" "$dir/mon-m/volume.csv" && echo "ok   monitor-equals-process" || { echo "FAIL monitor-equals-process"; diff "$dir/mon-p/report.json" "$dir/mon-m/report.json" | head -5; fail=1; }
 grep -q '"type":"breath"' "$dir/mon-m/events.jsonl" && grep -q '"type":"summary"' "$dir/mon-m/events.jsonl" && echo "ok   monitor-events" || { echo "FAIL monitor-events"; fail=1; }
+# Capture agents on loopback (docs/network.md): each replays one camera at its recorded pace on a
+# port of its own choosing; record writes what arrives as a session, monitor processes it live.
+# Both must give what the session folder gives, to the byte.
+start_agent() {  # start_agent NAME SOURCE…: runs capture in the background, sets $port_NAME, $pid_NAME
+  local name=$1
+  shift
+  "$bin" capture "$@" --publish 'tcp://127.0.0.1:*' > "$dir/agent-$name.txt" 2>&1 &
+  eval "pid_$name=$!"
+  local p=""
+  for _ in $(seq 100); do
+    p=$(sed -n 's|.* on tcp://127.0.0.1:\([0-9]*\)$|\1|p' "$dir/agent-$name.txt")
+    [ -n "$p" ] && break
+    sleep 0.1
+  done
+  eval "port_$name=$p"
+}
+start_agent a "$dir/mon/exp10#cam0"
+start_agent b "$dir/mon/exp10#cam1"
+check record-agents 0 "cam1: 120 frames written, 120 received, 0 lost" -- "$bin" record --subscribe tcp://127.0.0.1:$port_a --subscribe tcp://127.0.0.1:$port_b --idle-stop 2 -o "$dir/net-rec"
+wait $pid_a $pid_b
+grep -q "cam0: 120 frames sent, 0 dropped" "$dir/agent-a.txt" && echo "ok   capture-sent-all" || { echo "FAIL capture-sent-all"; cat "$dir/agent-a.txt"; fail=1; }
+"$bin" process "$dir/net-rec" --rig "$dir/mon/exp10/truth/rig.json" --roi $roi10 -o "$dir/net-p" >/dev/null 2>&1
+cmp -s "$dir/mon-p/volume.csv" "$dir/net-p/volume.csv" && echo "ok   record-equals-session" || { echo "FAIL record-equals-session"; for c in cam0 cam1; do diff "$dir/mon/exp10/$c/depth.txt" "$dir/net-rec/$c/depth.txt" | head -4; done; diff "$dir/mon-p/volume.csv" "$dir/net-p/volume.csv" | head -4; fail=1; }
+start_agent c "$dir/mon/exp10#cam0"
+start_agent d "$dir/mon/exp10#cam1"
+"$bin" monitor --subscribe tcp://127.0.0.1:$port_c --subscribe tcp://127.0.0.1:$port_d --rig "$dir/mon/exp10/truth/rig.json" --roi $roi10 -o "$dir/net-m" > "$dir/net-m.txt" 2>&1 &
+pid_m=$!
+wait $pid_c $pid_d
+sleep 1
+kill -INT $pid_m
+wait $pid_m && cmp -s "$dir/mon-p/volume.csv" "$dir/net-m/volume.csv" && echo "ok   monitor-agents-equals-process" || { echo "FAIL monitor-agents-equals-process"; tail -5 "$dir/net-m.txt"; fail=1; }
+check record-no-agent 1 "0 of 1 cameras sent a frame within 1 s" -- "$bin" record --subscribe tcp://127.0.0.1:9 --wait 1 -o "$dir/net-none"
+[ ! -e "$dir/net-none" ] && echo "ok   record-no-partial" || { echo "FAIL record-no-partial"; fail=1; }
+check capture-two-cameras 1 "has several cameras (cam0, cam1): choose one with #CAMERA" -- "$bin" capture "$dir/mon/exp10" --publish 'tcp://127.0.0.1:*'
+check capture-bad-endpoint 1 "cannot bind" -- "$bin" capture "$dir/mon/exp10#cam0" --publish tcp://nowhere:x
 # A camera that stops mid-run: the monitor carries on with the other and says so.
 head -n 62 "$dir/mon/exp10/cam1/depth.txt" > "$dir/d.txt" && mv "$dir/d.txt" "$dir/mon/exp10/cam1/depth.txt"
 check monitor-camera-stops 0 "ALARM camera_lost: cam1 stopped sending frames" -- "$bin" monitor "$dir/mon/exp10" --rig "$dir/mon/exp10/truth/rig.json" --roi $roi10 --events "$dir/stop.jsonl"

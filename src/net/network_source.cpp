@@ -1,0 +1,171 @@
+#include "net/network_source.h"
+
+#include <algorithm>
+#include <chrono>
+#include <deque>
+#include <map>
+#include <set>
+
+#include "io/error.h"
+#include "net/frame_link.h"
+
+namespace breathcam::net {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+class NetworkSource : public FrameSource {
+ public:
+  NetworkSource(const std::vector<std::string>& endpoints, const NetworkSourceOptions& o)
+      : sub_(endpoints), o_(o) {
+    const size_t want = o.cameras > 0 ? static_cast<size_t>(o.cameras) : endpoints.size();
+    const auto t0 = Clock::now();
+    while (cameras_.size() < want && !stopped()) {
+      const double waited = seconds_since(t0);
+      if (waited > o.wait_s) break;
+      take(sub_.receive(std::min(0.2, o.wait_s - waited)));
+    }
+    if (cameras_.size() < want) {
+      std::string seen;
+      for (const CameraInfo& c : cameras_) seen += (seen.empty() ? "" : ", ") + c.name;
+      throw Error(std::to_string(cameras_.size()) + " of " + std::to_string(want) +
+                  " cameras sent a frame within " + std::to_string(static_cast<int>(o.wait_s)) +
+                  " s" + (seen.empty() ? "" : " (" + seen + ")") + " on " + join(endpoints) +
+                  "; is every agent running (breathcam capture --publish …)?");
+    }
+    // Cameras in name order, whichever agent answered first: the same order
+    // (and so the same reference camera) on every run.
+    std::vector<size_t> order(cameras_.size());
+    for (size_t k = 0; k < order.size(); ++k) order[k] = k;
+    std::sort(order.begin(), order.end(),
+              [&](size_t a, size_t b) { return cameras_[a].name < cameras_[b].name; });
+    std::vector<CameraInfo> cameras;
+    std::vector<std::deque<std::pair<Frame, Clock::time_point>>> queues;
+    for (size_t k = 0; k < order.size(); ++k) {
+      cameras.push_back(cameras_[order[k]]);
+      queues.push_back(std::move(queues_[order[k]]));
+      for (auto& q : queues.back()) q.first.camera = static_cast<int>(k);
+      index_[cameras.back().name] = k;
+    }
+    cameras_.swap(cameras);
+    queues_.swap(queues);
+    started_ = true;
+    last_frame_ = Clock::now();
+  }
+
+  const std::vector<CameraInfo>& cameras() const override { return cameras_; }
+  const std::vector<std::string>& warnings() const override { return warnings_; }
+
+  std::optional<Frame> next() override {
+    for (;;) {
+      // Give out the earliest queued frame once every camera has one queued
+      // (nothing earlier can still come), or once it has waited reorder_s.
+      int best = -1;
+      bool all = true;
+      for (size_t c = 0; c < queues_.size(); ++c) {
+        if (queues_[c].empty()) {
+          all = false;
+          continue;
+        }
+        if (best < 0 || queues_[c].front().first.t_s < queues_[best].front().first.t_s)
+          best = static_cast<int>(c);
+      }
+      if (best >= 0 &&
+          (all || ended_ || seconds_since(queues_[best].front().second) >= o_.reorder_s)) {
+        Frame f = std::move(queues_[best].front().first);
+        queues_[best].pop_front();
+        if (f.t_s <= last_t_[best]) {
+          if (skipped_++ == 0)
+            warnings_.push_back(cameras_[best].name +
+                                ": frames at times already given out skipped (an agent "
+                                "restarted with an earlier clock?)");
+          continue;
+        }
+        last_t_[best] = f.t_s;
+        f.index = given_[best]++;
+        return f;
+      }
+      if (ended_) return std::nullopt;
+      if (stopped() || (o_.idle_end_s > 0 && seconds_since(last_frame_) > o_.idle_end_s) ||
+          (o_.duration_s > 0 && first_t_ && seconds_since(*first_t_) > o_.duration_s)) {
+        ended_ = true;
+        continue;
+      }
+      take(sub_.receive(best >= 0 ? 0.02 : 0.1));
+    }
+  }
+
+  std::vector<NetworkCameraCount> counts() const {
+    std::vector<NetworkCameraCount> out;
+    for (const LinkCameraStats& s : sub_.stats())
+      out.push_back({s.camera, s.received, s.lost, s.runs});
+    return out;
+  }
+
+ private:
+  static double seconds_since(Clock::time_point t) {
+    return std::chrono::duration<double>(Clock::now() - t).count();
+  }
+  static std::string join(const std::vector<std::string>& v) {
+    std::string s;
+    for (const std::string& e : v) s += (s.empty() ? "" : ", ") + e;
+    return s;
+  }
+  bool stopped() const { return o_.stop && o_.stop(); }
+
+  void take(std::optional<WireFrame> f) {
+    for (std::string& e : sub_.take_events()) warnings_.push_back(std::move(e));
+    if (!f) return;
+    last_frame_ = Clock::now();
+    if (!first_t_) first_t_ = last_frame_;
+    auto it = index_.find(f->camera);
+    if (it == index_.end()) {
+      if (started_) {
+        if (unknown_.insert(f->camera).second)
+          warnings_.push_back(f->camera + ": a camera that was not there at the start; ignored");
+        return;
+      }
+      it = index_.emplace(f->camera, cameras_.size()).first;
+      cameras_.push_back({f->camera, f->intrinsics});
+      queues_.emplace_back();
+      given_.push_back(0);
+      last_t_.push_back(-1e300);
+    }
+    const size_t c = it->second;
+    Frame fr;
+    fr.camera = static_cast<int>(c);
+    fr.t_s = f->t_s;
+    fr.depth = std::move(f->depth);
+    fr.ir = std::move(f->ir);
+    queues_[c].emplace_back(std::move(fr), last_frame_);
+  }
+
+  FrameSubscriber sub_;
+  NetworkSourceOptions o_;
+  std::vector<CameraInfo> cameras_;
+  std::map<std::string, size_t> index_;
+  std::set<std::string> unknown_;  // cameras that came late, warned of once
+  std::vector<std::deque<std::pair<Frame, Clock::time_point>>> queues_;
+  std::vector<int64_t> given_;
+  std::vector<double> last_t_;
+  std::vector<std::string> warnings_;
+  std::optional<Clock::time_point> first_t_;
+  Clock::time_point last_frame_;
+  bool started_ = false, ended_ = false;  // started: the cameras are known
+  uint64_t skipped_ = 0;
+};
+
+}  // namespace
+
+std::unique_ptr<FrameSource> open_network_source(const std::vector<std::string>& endpoints,
+                                                 const NetworkSourceOptions& options) {
+  return std::make_unique<NetworkSource>(endpoints, options);
+}
+
+std::vector<NetworkCameraCount> network_counts(const FrameSource& source) {
+  const auto* n = dynamic_cast<const NetworkSource*>(&source);
+  return n ? n->counts() : std::vector<NetworkCameraCount>{};
+}
+
+}  // namespace breathcam::net

@@ -1,0 +1,44 @@
+#pragma once
+/// Frames from capture agents (breathcam capture) as one FrameSource, for
+/// record, monitor and calibrate (--subscribe): the server side of
+/// docs/network.md.
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "io/frame_source.h"
+
+namespace breathcam::net {
+
+struct NetworkSourceOptions {
+  int cameras = 0;          ///< cameras to wait for (0: one per endpoint)
+  double wait_s = 30;       ///< for every camera's first frame (longer: Error)
+  double reorder_s = 0.25;  ///< a frame waits at most this long for other cameras' earlier ones
+  double idle_end_s = 0;    ///< the stream ends when no frame came for this long (0: never)
+  double duration_s = 0;    ///< …or this long after the first frame (0: never)
+  /// Polled while waiting; true ends the stream (SIGINT, say).
+  std::function<bool()> stop;
+};
+
+/// Connects to every endpoint and waits for each camera's first frame, which
+/// names it and gives its intrinsics (cameras in name order).
+/// next() then blocks until a frame or the end of the stream. Frames come in
+/// capture-time order across cameras, each held up to reorder_s for frames
+/// of the other cameras that may still be on their way; Frame::index counts
+/// each camera's frames given out. Frames lost on the way, an agent that
+/// restarted (and its frames at times already given out, skipped), and bad
+/// messages are in warnings(). Times are the agents' clocks.
+std::unique_ptr<FrameSource> open_network_source(const std::vector<std::string>& endpoints,
+                                                 const NetworkSourceOptions& options = {});
+
+/// Per camera, what the link saw: for summaries.
+struct NetworkCameraCount {
+  std::string camera;
+  uint64_t received = 0, lost = 0;
+  int runs = 0;
+};
+/// The counts of a source that open_network_source made (empty for any other).
+std::vector<NetworkCameraCount> network_counts(const FrameSource& source);
+
+}  // namespace breathcam::net

@@ -1,0 +1,220 @@
+// The capture agents' wire format and transport (net/), on loopback.
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <thread>
+
+#include "io/error.h"
+#include "net/frame_link.h"
+#include "net/frame_wire.h"
+#include "net/network_source.h"
+
+using namespace breathcam;
+using namespace breathcam::net;
+
+namespace {
+
+WireFrame test_frame(uint64_t seq, bool ir, int bits = 8) {
+  WireFrame f;
+  f.camera = "cam0";
+  f.run = "run-a";
+  f.seq = seq;
+  f.t_s = 12.345678901 + seq / 30.0;
+  f.intrinsics.width = 6;
+  f.intrinsics.height = 4;
+  f.intrinsics.fx = 365.5;
+  f.intrinsics.fy = 366.25;
+  f.intrinsics.cx = 2.5;
+  f.intrinsics.cy = 1.75;
+  f.intrinsics.distortion = std::vector<double>{0.1, -0.02, 0.001, 0.0005, 0.003};
+  f.depth.width = 6;
+  f.depth.height = 4;
+  for (int i = 0; i < 24; ++i) f.depth.mm.push_back(static_cast<uint16_t>(1000 + 257 * i + seq));
+  if (ir) {
+    GreyImage g;
+    g.width = 6;
+    g.height = 4;
+    g.bits = bits;
+    for (int i = 0; i < 24; ++i)
+      g.values.push_back(static_cast<uint16_t>(bits == 8 ? (7 * i) & 0xff : 40000 + 301 * i));
+    f.ir = g;
+  }
+  return f;
+}
+
+void expect_same(const WireFrame& a, const WireFrame& b) {
+  EXPECT_EQ(a.camera, b.camera);
+  EXPECT_EQ(a.run, b.run);
+  EXPECT_EQ(a.seq, b.seq);
+  EXPECT_EQ(a.t_s, b.t_s);  // exactly: JSON numbers keep a double's 17 digits
+  EXPECT_EQ(a.intrinsics.width, b.intrinsics.width);
+  EXPECT_EQ(a.intrinsics.fx, b.intrinsics.fx);
+  EXPECT_EQ(a.intrinsics.cy, b.intrinsics.cy);
+  EXPECT_EQ(a.intrinsics.distortion, b.intrinsics.distortion);
+  EXPECT_EQ(a.depth.mm, b.depth.mm);
+  ASSERT_EQ(a.ir.has_value(), b.ir.has_value());
+  if (a.ir) {
+    EXPECT_EQ(a.ir->bits, b.ir->bits);
+    EXPECT_EQ(a.ir->values, b.ir->values);
+  }
+}
+
+void expect_error(const std::vector<std::string>& parts, const std::string& what) {
+  try {
+    decode_frame(parts, "tcp://127.0.0.1:1");
+    ADD_FAILURE() << "no error, expected " << what;
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("tcp://127.0.0.1:1"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+
+TEST(FrameWire, RoundTripsDepthIrAndIntrinsicsExactly) {
+  for (const WireFrame& f : {test_frame(0, false), test_frame(7, true, 8), test_frame(9, true, 16)})
+    expect_same(f, decode_frame(encode_frame(f), "test"));
+  // Little-endian depth on the wire, whatever the machine.
+  const std::vector<std::string> p = encode_frame(test_frame(0, false));
+  EXPECT_EQ(static_cast<uint8_t>(p[2][0]), 1000 & 0xff);
+  EXPECT_EQ(static_cast<uint8_t>(p[2][1]), 1000 >> 8);
+}
+
+TEST(FrameWire, BadMessagesAreClearErrors) {
+  const std::vector<std::string> good = encode_frame(test_frame(3, true));
+  auto with = [&](size_t k, std::string v) {
+    std::vector<std::string> p = good;
+    p[k] = std::move(v);
+    return p;
+  };
+  expect_error({good[0], good[1]}, "3 or 4 parts");
+  expect_error(with(0, "other.topic"), "not a breathcam frame");
+  expect_error(with(1, "{not json"), "not JSON");
+  auto header_with = [&](const std::string& key, const nlohmann::json& v) {
+    nlohmann::json h = nlohmann::json::parse(good[1]);
+    h[nlohmann::json::json_pointer(key)] = v;
+    return with(1, h.dump());
+  };
+  expect_error(header_with("/version", 2), "wire format version 2");
+  expect_error(header_with("/seq", "x"), "frame header");
+  expect_error(header_with("/ir/bits", 12), "IR of 12 bits");
+  expect_error(header_with("/depth/width", 7), "but intrinsics 6×4");
+  expect_error(with(2, good[2].substr(2)), "depth part of 46 bytes, expected 48");
+  expect_error(with(3, good[3] + "x"), "IR part of 25 bytes, expected 24");
+  expect_error({good[0], good[1], good[2]}, "announces IR");
+}
+
+TEST(FrameLink, LoopbackDeliversEveryFrameAndCountsGapsAndRestarts) {
+  FramePublisher pub("tcp://127.0.0.1:*");
+  ASSERT_NE(pub.endpoint().find("tcp://127.0.0.1:"), std::string::npos);
+  FrameSubscriber sub({pub.endpoint()});
+  ASSERT_TRUE(pub.wait_for_subscriber(10));
+  // Frames 0–9, then 13–14 (three never sent: lost), then a new run from 0.
+  std::vector<WireFrame> sent;
+  for (uint64_t s : {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 13, 14}) sent.push_back(test_frame(s, s % 2));
+  for (uint64_t s : {0, 1}) {
+    sent.push_back(test_frame(s, false));
+    sent.back().run = "run-b";
+  }
+  for (const WireFrame& f : sent) EXPECT_TRUE(pub.send(f));
+  for (const WireFrame& f : sent) {
+    const std::optional<WireFrame> got = sub.receive(10);
+    ASSERT_TRUE(got);
+    expect_same(f, *got);
+  }
+  EXPECT_FALSE(sub.receive(0.05));
+  ASSERT_EQ(sub.stats().size(), 1u);
+  EXPECT_EQ(sub.stats()[0].received, sent.size());
+  EXPECT_EQ(sub.stats()[0].lost, 3u);
+  EXPECT_EQ(sub.stats()[0].runs, 2);
+  const std::vector<std::string> ev = sub.take_events();
+  ASSERT_EQ(ev.size(), 2u);
+  EXPECT_EQ(ev[0], "cam0: 3 frames lost (10–12)");
+  EXPECT_NE(ev[1].find("cam0: its agent restarted (run run-b"), std::string::npos) << ev[1];
+  EXPECT_EQ(pub.sent(), sent.size());
+  EXPECT_EQ(pub.dropped(), 0u);
+}
+
+TEST(FrameLink, ASlowSubscriberMakesThePublisherDropNotBlock) {
+  PublisherOptions o;
+  o.queue_frames = 4;
+  FramePublisher pub("tcp://127.0.0.1:*", o);
+  FrameSubscriber sub({pub.endpoint()});
+  ASSERT_TRUE(pub.wait_for_subscriber(10));
+  // Nobody reads: the queues (the publisher's 4, the subscriber's, the
+  // kernel's) fill, and then send returns false at once.
+  WireFrame big = test_frame(0, false);
+  big.intrinsics.width = big.depth.width = 512;
+  big.intrinsics.height = big.depth.height = 424;
+  big.depth.mm.assign(512 * 424, 1234);
+  int dropped = 0;
+  for (uint64_t s = 0; s < 2000 && dropped == 0; ++s) {
+    big.seq = s;
+    dropped += !pub.send(big);
+  }
+  EXPECT_GT(dropped, 0);
+  EXPECT_EQ(pub.dropped(), static_cast<uint64_t>(dropped));
+}
+
+TEST(FrameLink, BadEndpointsAreErrors) {
+  EXPECT_THROW(FramePublisher("tcp://nowhere:x"), Error);
+  EXPECT_THROW(FrameSubscriber({}), Error);
+}
+
+TEST(NetworkSource, CamerasInNameOrderFramesInTimeOrderStaleTimesSkipped) {
+  FramePublisher pa("tcp://127.0.0.1:*"), pb("tcp://127.0.0.1:*");
+  std::thread agents([&] {
+    ASSERT_TRUE(pa.wait_for_subscriber(10));
+    ASSERT_TRUE(pb.wait_for_subscriber(10));
+    // "cam1" speaks first; its frames at 0.5, 1.5, …, cam0's at 0, 1, 2, ….
+    for (uint64_t k = 0; k < 4; ++k) {
+      WireFrame b = test_frame(k, false);
+      b.camera = "cam1";
+      b.t_s = k + 0.5;
+      pb.send(b);
+      WireFrame a = test_frame(k, false);
+      a.t_s = k;
+      pa.send(a);
+    }
+    // cam0's agent restarts with its clock behind: frames at times given out are skipped.
+    WireFrame a = test_frame(0, false);
+    a.run = "run-z";
+    a.t_s = 1.0;
+    pa.send(a);
+    a.seq = 1;
+    a.t_s = 9.0;
+    pa.send(a);
+  });
+  NetworkSourceOptions o;
+  o.idle_end_s = 1;
+  std::unique_ptr<FrameSource> src = open_network_source({pa.endpoint(), pb.endpoint()}, o);
+  ASSERT_EQ(src->cameras().size(), 2u);
+  EXPECT_EQ(src->cameras()[0].name, "cam0");
+  EXPECT_EQ(src->cameras()[1].name, "cam1");
+  std::vector<std::pair<int, double>> got;
+  while (std::optional<Frame> f = src->next()) got.emplace_back(f->camera, f->t_s);
+  agents.join();
+  const std::vector<std::pair<int, double>> want = {{0, 0},   {1, 0.5}, {0, 1},   {1, 1.5}, {0, 2},
+                                                    {1, 2.5}, {0, 3},   {1, 3.5}, {0, 9}};
+  EXPECT_EQ(got, want);
+  bool restart = false, skipped = false;
+  for (const std::string& w : src->warnings()) {
+    restart = restart || w.find("cam0: its agent restarted") != std::string::npos;
+    skipped =
+        skipped || w.find("cam0: frames at times already given out skipped") != std::string::npos;
+  }
+  EXPECT_TRUE(restart);
+  EXPECT_TRUE(skipped);
+}
+
+TEST(NetworkSource, NoAgentIsAClearError) {
+  NetworkSourceOptions o;
+  o.wait_s = 0.3;
+  try {
+    open_network_source({"tcp://127.0.0.1:9"}, o);
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("0 of 1 cameras sent a frame"), std::string::npos)
+        << e.what();
+  }
+}

@@ -361,10 +361,18 @@ BagMessages::BagMessages(const std::string& path) : impl_(std::make_unique<Impl>
   }
   if (start.rfind("#ROSBAG V", 0) != 0)
     fail(path, "not a ROS bag (it does not start with \"#ROSBAG V\")");
+  // Only format 2.0 (what every RealSense tool writes), and only a file whose
+  // first line is exactly its version line: librosbag takes whatever its
+  // sscanf reads as 2.0 ("#ROSBAG V2.0\0…" up to the first newline, found by
+  // fuzz_bag) and would parse records the walk below never saw.
+  if (start != kVersion200)
+    fail(path,
+         "not a ROS bag of format 2.0 (its first line is not \"#ROSBAG V2.0\"); "
+         "breathcam reads the bags RealSense tools write, format 2.0");
   // librosbag trusts the lengths it reads (a corrupt one made it allocate
   // 1.8 GB for a 14 KB file, found by fuzz_bag); it is given only files whose
   // records all fit and whose index starts on one of them.
-  const std::string misfit = start == kVersion200 ? records_misfit(path) : "";
+  const std::string misfit = records_misfit(path);
   if (!misfit.empty()) {
     try {
       impl_->salvage_walk(misfit);
@@ -377,7 +385,6 @@ BagMessages::BagMessages(const std::string& path) : impl_(std::make_unique<Impl>
     impl_->open_with_rosbag();
     return;
   } catch (const std::exception& e) {
-    if (start != kVersion200) fail(path, std::string("rosbag cannot open it: ") + e.what());
     impl_->bag.reset();
     try {
       impl_->salvage_walk(e.what());

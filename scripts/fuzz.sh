@@ -1,7 +1,10 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets (fuzz/) with clang under ASan + UBSan and runs
 # each on a copy of its committed seed corpus for SECONDS (default 10).
-# Usage: scripts/fuzz.sh [SECONDS] [TARGET…]
+# Usage: [FUZZ_SEED=N] scripts/fuzz.sh [SECONDS] [TARGET…]
+# FUZZ_SEED (default 1) fixes libFuzzer's mutations, so that a bounded run (CI's)
+# explores the same inputs each time and fails only when the code changes;
+# FUZZ_SEED=0 takes a random seed, for long runs by hand.
 # A crash leaves its input in build-fuzz/crashes/ and fails the run; it then
 # becomes a regression test (docs/recordings.md, "Fuzzing").
 set -euo pipefail
@@ -21,7 +24,7 @@ for t in "${targets[@]}"; do
   cp -r "fuzz/corpus/$t/." "$work/" 2>/dev/null || true
   echo "== $t: $seconds s"
   rc=0
-  ./build-fuzz/fuzz/$t "$work" -max_total_time="$seconds" -timeout=20 -rss_limit_mb=4096 \
+  ./build-fuzz/fuzz/$t "$work" -seed="${FUZZ_SEED:-1}" -max_total_time="$seconds" -timeout=20 -rss_limit_mb=4096 \
     -artifact_prefix=build-fuzz/crashes/$t- -print_final_stats=1 > build-fuzz/$t.log 2>&1 || rc=$?
   grep -E "^stat::number_of_executed_units|^Done [0-9]+ runs" build-fuzz/$t.log || true
   rm -rf "$work"

@@ -364,7 +364,10 @@ void run(const MonitorArgs& a) {
   if (dash && a.http_linger_s > 0) {
     std::printf("dashboard stays up for %.0f s: %s\n", a.http_linger_s, dash->url().c_str());
     std::fflush(stdout);
-    std::this_thread::sleep_for(std::chrono::duration<double>(a.http_linger_s));
+    const auto until = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                          std::chrono::duration<double>(a.http_linger_s));
+    while (!stop_requested() && Clock::now() < until)  // Ctrl-C ends it early
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
 }
 

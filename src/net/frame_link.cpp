@@ -51,7 +51,8 @@ FramePublisher::FramePublisher(const std::string& endpoint, const PublisherOptio
     impl_->socket.set(zmq::sockopt::sndhwm, o.queue_frames);
     impl_->socket.set(zmq::sockopt::xpub_verboser, 1);  // every subscriber's (un)subscription
     impl_->socket.set(zmq::sockopt::xpub_nodrop, 1);    // a full queue: EAGAIN, counted
-    impl_->socket.set(zmq::sockopt::linger, 0);
+    // At close, up to 2 s to hand the last frames to the network.
+    impl_->socket.set(zmq::sockopt::linger, 2000);
     impl_->socket.bind(endpoint);
     impl_->endpoint = impl_->socket.get(zmq::sockopt::last_endpoint);
   } catch (const zmq::error_t& e) {

@@ -130,7 +130,8 @@ struct Opened {
   Rig rig;
   std::optional<Roi> roi;
   std::string roi_from;
-  std::shared_ptr<void> keep;  // owns what make_source refers to
+  std::shared_ptr<void> keep;         // owns what make_source refers to
+  std::shared_ptr<FrameSource> live;  // --subscribe: the agents' stream, for its counts
 };
 
 // A live stream cannot start over: each opening continues where the last
@@ -159,6 +160,7 @@ Opened open_source(const MonitorArgs& a, Dashboard* dash) {
     for (const std::string& e : a.subscribe) o.label += (o.label.empty() ? "" : " ") + e;
     o.make_source = [live] { return std::make_unique<Continued>(live); };
     o.keep = live;
+    o.live = live;
     if (!a.roi.empty()) o.roi = parse_roi_flag(a.roi), o.roi_from = "--roi";
     return o;
   }
@@ -265,16 +267,22 @@ void run(const MonitorArgs& a) {
     }
   };
   if (dash) dash->status("monitoring " + src.label);
+  // The volume stage's warnings, and the source's (frames lost on the
+  // network, an agent restarted, a recording cut short), as events.
+  size_t source_warnings_seen = 0;
   auto volume_warnings = [&](double t) {
-    const auto w = stage.warnings();
-    for (; warnings_seen < w.size(); ++warnings_seen) {
-      MonitorEvent e;
-      e.kind = MonitorEvent::Kind::Warning;
-      e.t_s = t;
-      e.message = w[warnings_seen];
-      e.figures = monitor.figures();
-      handle({e});
-    }
+    auto forward = [&](const std::vector<std::string>& w, size_t& seen) {
+      for (; seen < w.size(); ++seen) {
+        MonitorEvent e;
+        e.kind = MonitorEvent::Kind::Warning;
+        e.t_s = t;
+        e.message = w[seen];
+        e.figures = monitor.figures();
+        handle({e});
+      }
+    };
+    forward(stage.warnings(), warnings_seen);
+    forward(source->warnings(), source_warnings_seen);
   };
   int64_t frames = 0;
   std::vector<std::string> cameras_stopped;
@@ -328,6 +336,11 @@ void run(const MonitorArgs& a) {
   const double span = res.curve.back().t_s - res.curve.front().t_s;
   std::printf("\nend of stream: %lld frames, %.1f s of recording in %.1f s (%.1f× real time)\n",
               static_cast<long long>(frames), span, wall, wall > 0 ? span / wall : 0.0);
+  if (src.live)
+    for (const net::NetworkCameraCount& c : net::network_counts(*src.live))
+      std::printf("  %s: %llu frames received, %llu lost on the way, %d agent run%s\n",
+                  c.camera.c_str(), static_cast<unsigned long long>(c.received),
+                  static_cast<unsigned long long>(c.lost), c.runs, c.runs == 1 ? "" : "s");
   std::printf(
       "latency, frame in → volume sample out, over %zu samples: median %.2f ms, p95 %.2f ms, "
       "p99 %.2f ms, max %.2f ms (goal ≤ 50 ms)\n",

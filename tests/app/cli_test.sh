@@ -129,7 +129,7 @@ pid_m=$!
 wait $pid_c $pid_d
 sleep 1
 kill -INT $pid_m
-wait $pid_m && cmp -s "$dir/mon-p/volume.csv" "$dir/net-m/volume.csv" && echo "ok   monitor-agents-equals-process" || { echo "FAIL monitor-agents-equals-process"; tail -5 "$dir/net-m.txt"; fail=1; }
+wait $pid_m && grep -q "cam1: 120 frames received, 0 lost on the way, 1 agent run" "$dir/net-m.txt" && cmp -s "$dir/mon-p/volume.csv" "$dir/net-m/volume.csv" && echo "ok   monitor-agents-equals-process" || { echo "FAIL monitor-agents-equals-process"; tail -5 "$dir/net-m.txt"; fail=1; }
 check record-no-agent 1 "0 of 1 cameras sent a frame within 1 s" -- "$bin" record --subscribe tcp://127.0.0.1:9 --wait 1 -o "$dir/net-none"
 [ ! -e "$dir/net-none" ] && echo "ok   record-no-partial" || { echo "FAIL record-no-partial"; fail=1; }
 check capture-two-cameras 1 "has several cameras (cam0, cam1): choose one with #CAMERA" -- "$bin" capture "$dir/mon/exp10" --publish 'tcp://127.0.0.1:*'
@@ -204,6 +204,10 @@ if [ -n "$to_mkv" ]; then
   "$bin" calibrate "$dir/az/rec/calib" --board "$dir/az/board.json" --max-frames 2 -o "$dir/az/rig-m.json" 2>/dev/null | grep -v '^wrote' > "$dir/az/cal-m.txt"
   grep -q "cam0 ↔ cam1: agree" "$dir/az/cal-m.txt" && echo "ok   calibrate-recordings" || { echo "FAIL calibrate-recordings"; cat "$dir/az/cal-m.txt"; fail=1; }
   cmp -s "$dir/az/cal-s.txt" "$dir/az/cal-m.txt" && echo "ok   calibrate-recordings-equals-session" || { echo "FAIL calibrate-recordings-equals-session"; diff "$dir/az/cal-s.txt" "$dir/az/cal-m.txt" | head -5; fail=1; }
+  # A recording cut short: the monitor carries on and says so in its events.
+  mkdir -p "$dir/az/cut" && head -c $(( $(stat -c %s "$dir/az/cam0.mkv") * 6 / 10 )) "$dir/az/cam0.mkv" > "$dir/az/cut/cam0.mkv" && cp "$dir/az/cam1.mkv" "$dir/az/cut/"
+  check monitor-cut-recording 0 "end of stream" -- "$bin" monitor "$dir/az/cut" --rig "$dir/az/rig.json" --events "$dir/az/cut.jsonl"
+  grep -q '"type":"warning".*cam0.mkv: .*cut short' "$dir/az/cut.jsonl" && echo "ok   monitor-cut-recording-event" || { echo "FAIL monitor-cut-recording-event"; fail=1; }
   check validate-recordings 0 "exp09 .*100.0 .*99\.[0-9]* ± " -- "$bin" validate "$dir/az/rec" --rig "$dir/az/rig.json" -o "$dir/az/val"
   # And through RealSense's bag (tests/io/session_to_bag.cpp): nanosecond stamps keep the index's times.
   to_bag=${3:-}

@@ -1,6 +1,7 @@
 // breathcam capture: one camera's frames, as they are captured, sent to a
 // server over the network (docs/network.md), as each camera computer of the
 // paper's rig does. The source is replayed (or rendered) at its own rate.
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <random>
@@ -11,6 +12,7 @@
 #include "app/sim_source.h"
 #include "app/stop_signal.h"
 #include "io/error.h"
+#include "net/clock_sync.h"
 #include "net/frame_link.h"
 
 namespace breathcam::app {
@@ -28,6 +30,8 @@ struct CaptureArgs {
   double sim_duration_s = 60;
   uint64_t seed = 1;
   double fps = 30;
+  // To test the server's clock estimate: the agent's clock shifted and drifting.
+  double clock_shift_s = 0, clock_drift_ppm = 0;
 };
 
 // One camera's frames from the start, and its name and intrinsics.
@@ -90,7 +94,35 @@ void run(const CaptureArgs& a) {
   OneCamera cam = open_camera(a);
   net::PublisherOptions po;
   po.queue_frames = a.queue_frames;
-  net::FramePublisher pub(a.publish, po);
+  // The frames at --publish, the agent's clock at its port + 1 (for a port
+  // of the system's choosing, one whose next port is free too).
+  // (Declared before the responder, whose thread reads them until it ends.)
+  std::atomic<bool> replaying{false};
+  std::chrono::steady_clock::time_point wall0;
+  double t0 = 0;  // the first frame's time; with wall0, set before `replaying`
+  const auto agent_clock = [&](double t) {
+    return a.clock_shift_s + t * (1 + a.clock_drift_ppm * 1e-6);
+  };
+  std::unique_ptr<net::FramePublisher> publisher;
+  std::unique_ptr<net::ClockResponder> clock;
+  const bool any_port = a.publish.size() > 2 && (a.publish.substr(a.publish.size() - 2) == ":*" ||
+                                                 a.publish.substr(a.publish.size() - 2) == ":0");
+  for (int attempt = 0; !clock; ++attempt) {
+    publisher = std::make_unique<net::FramePublisher>(a.publish, po);
+    try {
+      clock = std::make_unique<net::ClockResponder>(
+          net::clock_endpoint(publisher->endpoint()), cam.info.name,
+          [&]() -> std::optional<double> {
+            if (!replaying) return std::nullopt;
+            return agent_clock(
+                t0 +
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count());
+          });
+    } catch (const Error&) {
+      if (!any_port || attempt >= 20) throw;
+    }
+  }
+  net::FramePublisher& pub = *publisher;
   std::printf("capture: %s (%d×%d) on %s\n", cam.info.name.c_str(), cam.info.intrinsics.width,
               cam.info.intrinsics.height, pub.endpoint().c_str());
   std::fflush(stdout);
@@ -100,15 +132,17 @@ void run(const CaptureArgs& a) {
                  "receives are gone)\n",
                  a.wait_subscriber_s);
   const std::string run_id = new_run_id();
-  const auto wall0 = std::chrono::steady_clock::now();
-  double t0 = 0;
+  wall0 = std::chrono::steady_clock::now();
   uint64_t seq = 0;
   auto last_report = wall0;
   while (!stop_requested()) {
     std::optional<Frame> f = cam.source->next();
     if (!f) break;
     if (f->camera != cam.camera) continue;
-    if (seq == 0) t0 = f->t_s;
+    if (seq == 0) {
+      t0 = f->t_s;
+      replaying = true;  // the clock answers from here on
+    }
     // At the recorded pace: frame t is sent t − t0 after the first.
     const auto due = wall0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                                  std::chrono::duration<double>(f->t_s - t0));
@@ -120,7 +154,7 @@ void run(const CaptureArgs& a) {
     w.camera = cam.info.name;
     w.run = run_id;
     w.seq = seq++;
-    w.t_s = f->t_s;
+    w.t_s = agent_clock(f->t_s);
     w.intrinsics = cam.info.intrinsics;
     w.depth = std::move(f->depth);
     w.ir = std::move(f->ir);
@@ -170,6 +204,12 @@ void add_capture_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--seed", a->seed, "sim: sources: random seed")->capture_default_str();
   cmd->add_option("--fps", a->fps, "sim: sources: frame rate, Hz")->capture_default_str();
+  cmd->add_option("--clock-shift", a->clock_shift_s,
+                  "Testing: stamp frames (and answer clock requests) this many seconds off")
+      ->capture_default_str();
+  cmd->add_option("--clock-drift-ppm", a->clock_drift_ppm,
+                  "Testing: the agent's clock runs this many parts per million fast")
+      ->capture_default_str();
   add_recording_flags(cmd, a->recording);
   cmd->callback([a] { run(*a); });
 }

@@ -36,6 +36,7 @@ namespace {
 struct MonitorArgs {
   std::vector<std::string> inputs;     // a session, recordings, or sim:PRESET[/SESSION]
   std::vector<std::string> subscribe;  // or capture agents' endpoints
+  std::string clock = "server";        // --subscribe: whose clock the frames are put on
   RecordingFlags recording;
   std::string rig, out, events;
   std::vector<double> roi;
@@ -156,6 +157,7 @@ Opened open_source(const MonitorArgs& a, Dashboard* dash) {
     if (dash) dash->status("waiting for the capture agents");
     net::NetworkSourceOptions no;
     no.stop = stop_requested;
+    no.server_clock = a.clock == "server";
     std::shared_ptr<FrameSource> live = net::open_network_source(a.subscribe, no);
     for (const std::string& e : a.subscribe) o.label += (o.label.empty() ? "" : " ") + e;
     o.make_source = [live] { return std::make_unique<Continued>(live); };
@@ -337,10 +339,15 @@ void run(const MonitorArgs& a) {
   std::printf("\nend of stream: %lld frames, %.1f s of recording in %.1f s (%.1f× real time)\n",
               static_cast<long long>(frames), span, wall, wall > 0 ? span / wall : 0.0);
   if (src.live)
-    for (const net::NetworkCameraCount& c : net::network_counts(*src.live))
-      std::printf("  %s: %llu frames received, %llu lost on the way, %d agent run%s\n",
+    for (const net::NetworkCameraCount& c : net::network_counts(*src.live)) {
+      char clock[96] = "";
+      if (c.clock_estimates)
+        std::snprintf(clock, sizeof clock, "; clock offset %+.6f s ± %.2f ms, drift %+.0f ppm",
+                      c.clock_offset_s, 1e3 * c.clock_uncertainty_s, c.clock_drift_ppm);
+      std::printf("  %s: %llu frames received, %llu lost on the way, %d agent run%s%s\n",
                   c.camera.c_str(), static_cast<unsigned long long>(c.received),
-                  static_cast<unsigned long long>(c.lost), c.runs, c.runs == 1 ? "" : "s");
+                  static_cast<unsigned long long>(c.lost), c.runs, c.runs == 1 ? "" : "s", clock);
+    }
   std::printf(
       "latency, frame in → volume sample out, over %zu samples: median %.2f ms, p95 %.2f ms, "
       "p99 %.2f ms, max %.2f ms (goal ≤ 50 ms)\n",
@@ -396,6 +403,11 @@ void add_monitor_command(CLI::App& app) {
   cmd->add_option("--subscribe", a->subscribe,
                   "Capture agents' endpoints instead of a source (breathcam capture --publish; "
                   "repeatable, one per agent)");
+  cmd->add_option("--clock", a->clock,
+                  "--subscribe: server (each agent's clock offset measured, frames on this "
+                  "computer's clock) or agent (the agents' own stamps)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"server", "agent"}));
   add_recording_flags(cmd, a->recording);
   cmd->add_option("--rig", a->rig, "Rig file (sim: sources without it calibrate in memory)");
   cmd->add_flag("--realtime", a->realtime,

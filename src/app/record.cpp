@@ -25,7 +25,16 @@ struct RecordArgs {
   double wait_s = 30;
   double idle_stop_s = 0;
   bool force = false;
+  std::string clock = "server";
 };
+
+// An agent clock's offset as notes and summaries give it.
+std::string clock_text(const net::NetworkCameraCount& c) {
+  char buf[128];
+  std::snprintf(buf, sizeof buf, "%+.6f s ± %.2f ms, drift %+.0f ppm", c.clock_offset_s,
+                1e3 * c.clock_uncertainty_s, c.clock_drift_ppm);
+  return buf;
+}
 
 void run(const RecordArgs& a) {
   catch_stop_signals();
@@ -36,6 +45,7 @@ void run(const RecordArgs& a) {
   no.idle_end_s = a.idle_stop_s;
   no.duration_s = a.duration_s;
   no.stop = stop_requested;
+  no.server_clock = a.clock == "server";
   std::fprintf(stderr, "record: waiting for every camera's first frame on %zu endpoint%s…\n",
                a.subscribe.size(), a.subscribe.size() == 1 ? "" : "s");
   const std::unique_ptr<FrameSource> source = net::open_network_source(a.subscribe, no);
@@ -51,7 +61,18 @@ void run(const RecordArgs& a) {
   SessionWriterOptions wo;
   wo.notes = "recorded by breathcam record from";
   for (const std::string& e : a.subscribe) wo.notes += " " + e;
-  wo.notes += "; times: each agent's clock";
+  if (no.server_clock) {
+    wo.notes +=
+        "; times: the server's clock, each agent's offset (agent − server) measured at "
+        "the start:";
+    std::string sep = " ";
+    for (const net::NetworkCameraCount& c : net::network_counts(*source)) {
+      wo.notes += sep + c.camera + " " + clock_text(c);
+      sep = "; ";
+    }
+  } else {
+    wo.notes += "; times: each agent's own clock";
+  }
   SessionWriter writer(out.path(), names, intrinsics, wo);
   std::vector<int64_t> written(names.size(), 0);
   size_t warned = 0;
@@ -79,10 +100,11 @@ void run(const RecordArgs& a) {
     int64_t w = 0;
     for (size_t c = 0; c < names.size(); ++c)
       if (names[c] == s.camera) w = written[c];
-    std::printf("  %s: %lld frames written, %llu received, %llu lost, %d agent run%s\n",
+    std::printf("  %s: %lld frames written, %llu received, %llu lost, %d agent run%s%s\n",
                 s.camera.c_str(), static_cast<long long>(w),
                 static_cast<unsigned long long>(s.received),
-                static_cast<unsigned long long>(s.lost), s.runs, s.runs == 1 ? "" : "s");
+                static_cast<unsigned long long>(s.lost), s.runs, s.runs == 1 ? "" : "s",
+                s.clock_estimates ? ("; clock " + clock_text(s)).c_str() : "");
   }
 }
 
@@ -110,6 +132,11 @@ void add_record_command(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--force", a->force, "Replace the output folder if it exists");
+  cmd->add_option("--clock", a->clock,
+                  "server: every frame on this computer's clock (each agent's offset measured); "
+                  "agent: the times the agents stamped")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"server", "agent"}));
   cmd->callback([a] { run(*a); });
 }
 

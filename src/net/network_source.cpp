@@ -7,6 +7,7 @@
 #include <set>
 
 #include "io/error.h"
+#include "net/clock_sync.h"
 #include "net/frame_link.h"
 
 namespace breathcam::net {
@@ -50,6 +51,19 @@ class NetworkSource : public FrameSource {
     }
     cameras_.swap(cameras);
     queues_.swap(queues);
+    if (o.server_clock) {
+      // Each agent's clock, before its frames are given out.
+      endpoints_ = endpoints;
+      measure_clocks(8, 0.5);
+      for (const CameraInfo& c : cameras_)
+        if (clocks_[c.name].empty())
+          throw Error(c.name +
+                      ": its agent's clock did not answer (at --publish port + 1); "
+                      "is it a breathcam capture agent?");
+      for (size_t c = 0; c < queues_.size(); ++c)
+        for (auto& q : queues_[c]) q.first.t_s = to_server(cameras_[c].name, q.first.t_s);
+      last_clock_ = Clock::now();
+    }
     started_ = true;
     last_frame_ = Clock::now();
   }
@@ -87,6 +101,10 @@ class NetworkSource : public FrameSource {
         return f;
       }
       if (ended_) return std::nullopt;
+      if (o_.server_clock && seconds_since(last_clock_) > o_.clock_refresh_s) {
+        measure_clocks(3, 0.2);
+        last_clock_ = Clock::now();
+      }
       if (stopped() || (o_.idle_end_s > 0 && seconds_since(last_frame_) > o_.idle_end_s) ||
           (o_.duration_s > 0 && first_t_ && seconds_since(*first_t_) > o_.duration_s)) {
         ended_ = true;
@@ -98,8 +116,18 @@ class NetworkSource : public FrameSource {
 
   std::vector<NetworkCameraCount> counts() const {
     std::vector<NetworkCameraCount> out;
-    for (const LinkCameraStats& s : sub_.stats())
-      out.push_back({s.camera, s.received, s.lost, s.runs});
+    for (const LinkCameraStats& s : sub_.stats()) {
+      NetworkCameraCount c{s.camera, s.received, s.lost, s.runs};
+      const auto it = clocks_.find(s.camera);
+      if (it != clocks_.end() && !it->second.empty()) {
+        const Line l = fit(it->second);
+        c.clock_offset_s = l.a + l.b * it->second.back().server_t_s;
+        c.clock_uncertainty_s = it->second.back().uncertainty_s;
+        c.clock_drift_ppm = l.b * 1e6;
+        c.clock_estimates = static_cast<int>(it->second.size());
+      }
+      out.push_back(c);
+    }
     return out;
   }
 
@@ -135,14 +163,65 @@ class NetworkSource : public FrameSource {
     const size_t c = it->second;
     Frame fr;
     fr.camera = static_cast<int>(c);
-    fr.t_s = f->t_s;
+    fr.t_s = started_ && o_.server_clock ? to_server(f->camera, f->t_s) : f->t_s;
     fr.depth = std::move(f->depth);
     fr.ir = std::move(f->ir);
     queues_[c].emplace_back(std::move(fr), last_frame_);
   }
 
+  static double server_now() {
+    return std::chrono::duration<double>(Clock::now().time_since_epoch()).count();
+  }
+
+  // Asks every agent's clock; keeps the last 12 estimates of each camera.
+  void measure_clocks(int exchanges, double timeout_s) {
+    for (const std::string& e : endpoints_) {
+      const std::optional<ClockOffset> o =
+          measure_clock_offset(clock_endpoint(e), exchanges, timeout_s, server_now);
+      if (!o) continue;
+      std::vector<ClockOffset>& v = clocks_[o->camera];
+      v.push_back(*o);
+      if (v.size() > 12) v.erase(v.begin());
+    }
+  }
+
+  // offset(t) = a + b·t (t: server time), least squares through the estimates,
+  // each weighted by 1 / uncertainty² (a constant with one estimate).
+  struct Line {
+    double a = 0, b = 0;
+  };
+  static Line fit(const std::vector<ClockOffset>& v) {
+    double sw = 0, st = 0, so = 0;
+    for (const ClockOffset& c : v) {
+      const double w = 1 / std::max(1e-12, c.uncertainty_s * c.uncertainty_s);
+      sw += w, st += w * c.server_t_s, so += w * c.offset_s;
+    }
+    const double tm = st / sw, om = so / sw;
+    double stt = 0, sto = 0;
+    for (const ClockOffset& c : v) {
+      const double w = 1 / std::max(1e-12, c.uncertainty_s * c.uncertainty_s);
+      stt += w * (c.server_t_s - tm) * (c.server_t_s - tm);
+      sto += w * (c.server_t_s - tm) * (c.offset_s - om);
+    }
+    // A slope only once the estimates span a second or more.
+    const double b =
+        v.size() >= 2 && v.back().server_t_s - v.front().server_t_s >= 1 && stt > 0 ? sto / stt : 0;
+    return {om - b * tm, b};
+  }
+
+  // An agent time on the server's clock: t_server = t_agent − offset(t_server).
+  double to_server(const std::string& camera, double t_agent) const {
+    const auto it = clocks_.find(camera);
+    if (it == clocks_.end() || it->second.empty()) return t_agent;
+    const Line l = fit(it->second);
+    return (t_agent - l.a) / (1 + l.b);
+  }
+
   FrameSubscriber sub_;
   NetworkSourceOptions o_;
+  std::vector<std::string> endpoints_;
+  std::map<std::string, std::vector<ClockOffset>> clocks_;
+  Clock::time_point last_clock_;
   std::vector<CameraInfo> cameras_;
   std::map<std::string, size_t> index_;
   std::set<std::string> unknown_;  // cameras that came late, warned of once

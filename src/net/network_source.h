@@ -19,6 +19,11 @@ struct NetworkSourceOptions {
   double duration_s = 0;    ///< …or this long after the first frame (0: never)
   /// Polled while waiting; true ends the stream (SIGINT, say).
   std::function<bool()> stop;
+  /// Put every frame on the server's clock (net/clock_sync.h: each agent's
+  /// offset measured at the start and every clock_refresh_s, a line through
+  /// the last estimates for drift); false: the agents' own clocks.
+  bool server_clock = false;
+  double clock_refresh_s = 5;
 };
 
 /// Connects to every endpoint and waits for each camera's first frame, which
@@ -37,6 +42,10 @@ struct NetworkCameraCount {
   std::string camera;
   uint64_t received = 0, lost = 0;
   int runs = 0;
+  /// server_clock: the agent clock's latest offset to the server's (agent −
+  /// server), its uncertainty, and its drift (the fitted line's slope, ppm).
+  double clock_offset_s = 0, clock_uncertainty_s = 0, clock_drift_ppm = 0;
+  int clock_estimates = 0;
 };
 /// The counts of a source that open_network_source made (empty for any other).
 std::vector<NetworkCameraCount> network_counts(const FrameSource& source);

@@ -117,19 +117,27 @@ start_agent() {  # start_agent NAME SOURCE…: runs capture in the background, s
 }
 start_agent a "$dir/mon/exp10#cam0"
 start_agent b "$dir/mon/exp10#cam1"
-check record-agents 0 "cam1: 120 frames written, 120 received, 0 lost" -- "$bin" record --subscribe tcp://127.0.0.1:$port_a --subscribe tcp://127.0.0.1:$port_b --idle-stop 2 -o "$dir/net-rec"
+check record-agents 0 "cam1: 120 frames written, 120 received, 0 lost" -- "$bin" record --subscribe tcp://127.0.0.1:$port_a --subscribe tcp://127.0.0.1:$port_b --clock agent --idle-stop 2 -o "$dir/net-rec"
 wait $pid_a $pid_b
 grep -q "cam0: 120 frames sent, 0 dropped" "$dir/agent-a.txt" && echo "ok   capture-sent-all" || { echo "FAIL capture-sent-all"; cat "$dir/agent-a.txt"; fail=1; }
 "$bin" process "$dir/net-rec" --rig "$dir/mon/exp10/truth/rig.json" --roi $roi10 -o "$dir/net-p" >/dev/null 2>&1
 cmp -s "$dir/mon-p/volume.csv" "$dir/net-p/volume.csv" && echo "ok   record-equals-session" || { echo "FAIL record-equals-session"; for c in cam0 cam1; do diff "$dir/mon/exp10/$c/depth.txt" "$dir/net-rec/$c/depth.txt" | head -4; done; diff "$dir/mon-p/volume.csv" "$dir/net-p/volume.csv" | head -4; fail=1; }
 start_agent c "$dir/mon/exp10#cam0"
 start_agent d "$dir/mon/exp10#cam1"
-"$bin" monitor --subscribe tcp://127.0.0.1:$port_c --subscribe tcp://127.0.0.1:$port_d --rig "$dir/mon/exp10/truth/rig.json" --roi $roi10 -o "$dir/net-m" > "$dir/net-m.txt" 2>&1 &
+"$bin" monitor --subscribe tcp://127.0.0.1:$port_c --subscribe tcp://127.0.0.1:$port_d --clock agent --rig "$dir/mon/exp10/truth/rig.json" --roi $roi10 -o "$dir/net-m" > "$dir/net-m.txt" 2>&1 &
 pid_m=$!
 wait $pid_c $pid_d
 sleep 1
 kill -INT $pid_m
 wait $pid_m && grep -q "cam1: 120 frames received, 0 lost on the way, 1 agent run" "$dir/net-m.txt" && cmp -s "$dir/mon-p/volume.csv" "$dir/net-m/volume.csv" && echo "ok   monitor-agents-equals-process" || { echo "FAIL monitor-agents-equals-process"; tail -5 "$dir/net-m.txt"; fail=1; }
+# On the server's clock (the default): each agent's offset measured, one agent's clock 250 ms
+# off and 100 ppm fast; the cameras still line up, and the session says how it was timed.
+start_agent e "$dir/mon/exp10#cam0"
+start_agent f "$dir/mon/exp10#cam1" --clock-shift 0.25 --clock-drift-ppm 100
+check record-server-clock 0 "cam1: 120 frames written, 120 received, 0 lost, 1 agent run; clock " -- "$bin" record --subscribe tcp://127.0.0.1:$port_e --subscribe tcp://127.0.0.1:$port_f --idle-stop 2 -o "$dir/net-clk"
+wait $pid_e $pid_f
+grep -q "times: the server's clock" "$dir/net-clk/session.json" && echo "ok   record-server-clock-notes" || { echo "FAIL record-server-clock-notes"; fail=1; }
+check process-server-clock 0 "RR  [34][0-9]\." -- "$bin" process "$dir/net-clk" --rig "$dir/mon/exp10/truth/rig.json" --roi $roi10 -o "$dir/net-clk-p"
 check record-no-agent 1 "0 of 1 cameras sent a frame within 1 s" -- "$bin" record --subscribe tcp://127.0.0.1:9 --wait 1 -o "$dir/net-none"
 [ ! -e "$dir/net-none" ] && echo "ok   record-no-partial" || { echo "FAIL record-no-partial"; fail=1; }
 check capture-two-cameras 1 "has several cameras (cam0, cam1): choose one with #CAMERA" -- "$bin" capture "$dir/mon/exp10" --publish 'tcp://127.0.0.1:*'

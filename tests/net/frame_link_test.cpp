@@ -2,9 +2,12 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <chrono>
+#include <cmath>
 #include <thread>
 
 #include "io/error.h"
+#include "net/clock_sync.h"
 #include "net/frame_link.h"
 #include "net/frame_wire.h"
 #include "net/network_source.h"
@@ -217,4 +220,71 @@ TEST(NetworkSource, NoAgentIsAClearError) {
     EXPECT_NE(std::string(e.what()).find("0 of 1 cameras sent a frame"), std::string::npos)
         << e.what();
   }
+}
+
+namespace {
+double steady_s() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+}  // namespace
+
+TEST(ClockSync, AShiftedDriftingAgentClockIsMeasuredWithin2ms) {
+  // The agent's clock: 250 ms ahead of the server's and 100 ppm fast.
+  const double shift = 0.25, drift = 100e-6, origin = steady_s();
+  auto agent_now = [&] { return origin + shift + (steady_s() - origin) * (1 + drift); };
+  ClockResponder responder("tcp://127.0.0.1:*", "cam0", [&] { return std::optional(agent_now()); });
+  const std::optional<ClockOffset> o = measure_clock_offset(responder.endpoint(), 8, 2, steady_s);
+  ASSERT_TRUE(o);
+  EXPECT_EQ(o->camera, "cam0");
+  EXPECT_EQ(o->exchanges, 8);
+  const double truth = shift + (o->server_t_s - origin) * drift;
+  EXPECT_NEAR(o->offset_s, truth, 2e-3);
+  EXPECT_LE(std::abs(o->offset_s - truth), o->uncertainty_s + 1e-6);  // within its own bound
+  EXPECT_EQ(clock_endpoint("tcp://10.0.0.7:5555"), "tcp://10.0.0.7:5556");
+  EXPECT_THROW(clock_endpoint("ipc:///tmp/x"), Error);
+  // A responder that is not running yet answers without a time: no estimate.
+  ClockResponder idle("tcp://127.0.0.1:*", "cam1", [] { return std::optional<double>(); });
+  EXPECT_FALSE(measure_clock_offset(idle.endpoint(), 2, 0.5, steady_s));
+}
+
+TEST(NetworkSource, FramesOnTheServersClockFromAShiftedDriftingAgent) {
+  const double shift = 0.25, drift = 100e-6, origin = steady_s();
+  auto agent_now = [&] { return origin + shift + (steady_s() - origin) * (1 + drift); };
+  // An agent at PORT (frames) and PORT + 1 (its clock), as capture binds them.
+  std::unique_ptr<FramePublisher> pub;
+  std::unique_ptr<ClockResponder> clock;
+  for (int attempt = 0; !clock && attempt < 20; ++attempt) {
+    pub = std::make_unique<FramePublisher>("tcp://127.0.0.1:*");
+    try {
+      clock = std::make_unique<ClockResponder>(clock_endpoint(pub->endpoint()), "cam0",
+                                               [&] { return std::optional(agent_now()); });
+    } catch (const Error&) {
+    }
+  }
+  ASSERT_TRUE(clock);
+  std::vector<double> sent_server_s;  // when each frame left, on the server's clock
+  std::thread agent([&] {
+    ASSERT_TRUE(pub->wait_for_subscriber(10));
+    for (uint64_t k = 0; k < 30; ++k) {
+      WireFrame f = test_frame(k, false);
+      sent_server_s.push_back(steady_s());
+      f.t_s = agent_now();
+      pub->send(f);
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+  });
+  NetworkSourceOptions o;
+  o.idle_end_s = 1;
+  o.server_clock = true;
+  o.clock_refresh_s = 0.5;
+  std::unique_ptr<FrameSource> src = open_network_source({pub->endpoint()}, o);
+  std::vector<double> got;
+  while (std::optional<Frame> f = src->next()) got.push_back(f->t_s);
+  agent.join();
+  ASSERT_EQ(got.size(), sent_server_s.size());
+  for (size_t k = 0; k < got.size(); ++k) EXPECT_NEAR(got[k], sent_server_s[k], 2e-3) << k;
+  const std::vector<NetworkCameraCount> c = network_counts(*src);
+  ASSERT_EQ(c.size(), 1u);
+  EXPECT_GE(c[0].clock_estimates, 3);
+  EXPECT_NEAR(c[0].clock_offset_s, shift, 2e-3);
 }

@@ -3,7 +3,8 @@
 // commands poll stop_requested() and finish what they hold.
 namespace breathcam::app {
 
-/// Installs the handlers (once; later calls do nothing).
+/// Installs the handlers (once; later calls do nothing). A second signal
+/// ends the program at once.
 void catch_stop_signals();
 /// True once SIGINT or SIGTERM has arrived.
 bool stop_requested();

@@ -30,6 +30,10 @@ class NetworkSource : public FrameSource {
     if (cameras_.size() < want) {
       std::string seen;
       for (const CameraInfo& c : cameras_) seen += (seen.empty() ? "" : ", ") + c.name;
+      if (stopped())
+        throw Error("stopped while waiting for the capture agents (" +
+                    std::to_string(cameras_.size()) + " of " + std::to_string(want) +
+                    " cameras had sent a frame)");
       throw Error(std::to_string(cameras_.size()) + " of " + std::to_string(want) +
                   " cameras sent a frame within " + std::to_string(static_cast<int>(o.wait_s)) +
                   " s" + (seen.empty() ? "" : " (" + seen + ")") + " on " + join(endpoints) +

@@ -124,7 +124,7 @@ class NetworkSource : public FrameSource {
       NetworkCameraCount c{s.camera, s.received, s.lost, s.runs};
       const auto it = clocks_.find(s.camera);
       if (it != clocks_.end() && !it->second.empty()) {
-        const Line l = fit(it->second);
+        const Line& l = lines_.at(s.camera);
         c.clock_offset_s = l.a + l.b * it->second.back().server_t_s;
         c.clock_uncertainty_s = it->second.back().uncertainty_s;
         c.clock_drift_ppm = l.b * 1e6;
@@ -186,6 +186,7 @@ class NetworkSource : public FrameSource {
       std::vector<ClockOffset>& v = clocks_[o->camera];
       v.push_back(*o);
       if (v.size() > 12) v.erase(v.begin());
+      lines_[o->camera] = fit(v);  // fitted once per measurement, not per frame
     }
   }
 
@@ -215,9 +216,9 @@ class NetworkSource : public FrameSource {
 
   // An agent time on the server's clock: t_server = t_agent − offset(t_server).
   double to_server(const std::string& camera, double t_agent) const {
-    const auto it = clocks_.find(camera);
-    if (it == clocks_.end() || it->second.empty()) return t_agent;
-    const Line l = fit(it->second);
+    const auto it = lines_.find(camera);
+    if (it == lines_.end()) return t_agent;
+    const Line& l = it->second;
     return (t_agent - l.a) / (1 + l.b);
   }
 
@@ -225,6 +226,7 @@ class NetworkSource : public FrameSource {
   NetworkSourceOptions o_;
   std::vector<std::string> endpoints_;
   std::map<std::string, std::vector<ClockOffset>> clocks_;
+  std::map<std::string, Line> lines_;  // fit(clocks_[camera])
   Clock::time_point last_clock_;
   std::vector<CameraInfo> cameras_;
   std::map<std::string, size_t> index_;

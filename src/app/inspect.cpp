@@ -41,10 +41,28 @@ void print_header(int nw) {
               "frames", "span_s", "rate_hz", "gaps", "ir", "valid_px", "depth_mm");
 }
 
-// One camera: frame times t (s, increasing), the share of valid pixels in the
-// frames checked and their depth range.
+// The depth images checked of one camera: the mean share of valid pixels and their range.
+struct DepthCheck {
+  double valid_sum = 0;
+  int64_t frames = 0;
+  uint16_t lo = 65535, hi = 0;
+  void add(const DepthImage& d) {
+    size_t nz = 0;
+    for (uint16_t z : d.mm)
+      if (z) {
+        ++nz;
+        lo = std::min(lo, z);
+        hi = std::max(hi, z);
+      }
+    valid_sum += d.mm.empty() ? 0 : static_cast<double>(nz) / d.mm.size();
+    ++frames;
+  }
+  double valid() const { return frames ? valid_sum / frames : 0; }
+};
+
+// One camera: frame times t (s, increasing) and what the frames checked hold.
 void print_row(int nw, const std::string& name, const Intrinsics& in, const std::vector<double>& t,
-               bool ir, double valid, uint16_t lo, uint16_t hi) {
+               bool ir, const DepthCheck& d) {
   std::vector<double> dt;
   for (size_t i = 1; i < t.size(); ++i) dt.push_back(t[i] - t[i - 1]);
   const double step = median(dt);
@@ -58,7 +76,7 @@ void print_row(int nw, const std::string& name, const Intrinsics& in, const std:
   std::snprintf(spanbuf, sizeof spanbuf, "%.3f–%.3f", t.empty() ? 0 : t.front(),
                 t.empty() ? 0 : t.back());
   std::printf("  %-*s %-9s %-15s %7zu %17s %8.2f %6d %5s %8.1f%% %u–%u\n", nw, name.c_str(), size,
-              f, t.size(), spanbuf, rate, gaps, ir ? "yes" : "no", 100 * valid, lo, hi);
+              f, t.size(), spanbuf, rate, gaps, ir ? "yes" : "no", 100 * d.valid(), d.lo, d.hi);
 }
 
 void inspect_session(const std::string& dir, bool all_frames) {
@@ -80,23 +98,13 @@ void inspect_session(const std::string& dir, bool all_frames) {
   for (const SessionCamera& c : s.cameras) {
     // Decode the first frame (or all) to check the images themselves.
     const size_t n_check = all_frames ? c.depth.size() : 1;
-    double valid = 0;
-    uint16_t lo = 65535, hi = 0;
-    for (size_t i = 0; i < n_check; ++i) {
-      const DepthImage d = read_depth_png((fs::path(c.folder) / c.depth[i].path).string(),
-                                          c.intrinsics.width, c.intrinsics.height);
-      size_t nz = 0;
-      for (uint16_t z : d.mm)
-        if (z) {
-          ++nz;
-          lo = std::min(lo, z);
-          hi = std::max(hi, z);
-        }
-      valid += static_cast<double>(nz) / d.mm.size() / n_check;
-    }
+    DepthCheck check;
+    for (size_t i = 0; i < n_check; ++i)
+      check.add(read_depth_png((fs::path(c.folder) / c.depth[i].path).string(), c.intrinsics.width,
+                               c.intrinsics.height));
     std::vector<double> t;
     for (const auto& e : c.depth) t.push_back(e.t_s);
-    print_row(nw, c.name, c.intrinsics, t, !c.ir.empty(), valid, lo, hi);
+    print_row(nw, c.name, c.intrinsics, t, !c.ir.empty(), check);
   }
   if (all_frames) std::printf("  all frames decode cleanly\n");
 }
@@ -109,24 +117,13 @@ void inspect_recordings(const FrameInput& in, bool all_frames) {
   const size_t nc = in.cameras.size();
   std::vector<std::vector<double>> times(nc);
   std::vector<bool> ir(nc, false);
-  std::vector<double> valid(nc, 0);
-  std::vector<int64_t> checked(nc, 0);
-  std::vector<uint16_t> lo(nc, 65535), hi(nc, 0);
+  std::vector<DepthCheck> checks(nc);
   const std::unique_ptr<FrameSource> src = open_frames(in);
   while (auto f = src->next()) {
     const size_t c = f->camera;
     times[c].push_back(f->t_s);
     ir[c] = ir[c] || f->ir.has_value();
-    if (!all_frames && checked[c] > 0) continue;
-    size_t nz = 0;
-    for (uint16_t z : f->depth.mm)
-      if (z) {
-        ++nz;
-        lo[c] = std::min(lo[c], z);
-        hi[c] = std::max(hi[c], z);
-      }
-    valid[c] += f->depth.mm.empty() ? 0 : static_cast<double>(nz) / f->depth.mm.size();
-    ++checked[c];
+    if (all_frames || checks[c].frames == 0) checks[c].add(f->depth);
   }
   std::vector<std::string> names;
   for (const CameraInfo& c : in.cameras) names.push_back(c.name);
@@ -134,8 +131,7 @@ void inspect_recordings(const FrameInput& in, bool all_frames) {
   print_header(nw);
   for (size_t c = 0; c < nc; ++c) {
     const CameraInfo& cam = in.cameras[c];
-    print_row(nw, cam.name, cam.intrinsics, times[c], ir[c], checked[c] ? valid[c] / checked[c] : 0,
-              lo[c], hi[c]);
+    print_row(nw, cam.name, cam.intrinsics, times[c], ir[c], checks[c]);
   }
   for (const std::string& w : src->warnings()) std::printf("  warning: %s\n", w.c_str());
   if (all_frames) std::printf("  all frames decode cleanly\n");

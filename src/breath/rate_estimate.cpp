@@ -251,13 +251,15 @@ RateEstimate estimate_rate(const std::vector<VolumeSample>& curve, const RateOpt
         r.subharmonic_false_alarm =
             std::min(r.subharmonic_false_alarm, harmonic_false_alarm(j, coloured, 1));
   }
-  // The rate: the centroid of the peak's power above the white floor, within
-  // ±25 % of it. Over a recording whose breath periods vary it is the mean
-  // instantaneous rate, which is what counting breaths measures (eq. 4); on a
-  // steady rhythm it is the peak.
+  // The rate: the centroid of the peak's power above the fitted noise
+  // background (not the white floor: under drift the background's excess
+  // falls towards the band's low end and would pull the centroid there),
+  // within ±25 % of it. Over a recording whose breath periods vary it is the
+  // mean instantaneous rate, which is what counting breaths measures (eq. 4);
+  // on a steady rhythm it is the peak.
   double sw = 0, swf = 0;
   for (int k = static_cast<int>(kp / 1.25); k <= std::min(k_hi, static_cast<int>(kp * 1.25)); ++k) {
-    const double w = std::max(0.0, power(k) - white);
+    const double w = std::max(0.0, power(k) - coloured(k));
     sw += w;
     swf += w * k;
   }

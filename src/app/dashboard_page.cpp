@@ -37,6 +37,7 @@ const std::string& dashboard_page() {
   #plot { display:block; width:calc(100% - 36px); height:260px; margin:12px 18px; background:var(--panel); border-radius:8px; }
   #log { margin:0 18px 18px; background:var(--panel); border-radius:8px; padding:8px 14px; font-size:14px; max-height:220px; overflow:auto; }
   #log div { padding:2px 0; border-bottom:1px solid #222b35; font-variant-numeric: tabular-nums; }
+  #network { margin:0 18px 6px; color:var(--dim); font-size:13px; } #network .lost { color:var(--warn); }
   #log .alarm_raised { color:#ff7b72; } #log .alarm_cleared { color:#7ee787; } #log .warning { color:var(--warn); }
 </style>
 </head>
@@ -54,11 +55,12 @@ const std::string& dashboard_page() {
   <div><span class="label">Minute volume</span> <span id="mv">–</span> L/min</div>
 </div>
 <canvas id="plot"></canvas>
+<div id="network"></div>
 <div id="log"></div>
 <div style="margin:0 18px 12px;color:var(--dim);font-size:13px">breaths in the last minute: <span id="breaths">0</span></div>
 <script>
 "use strict";
-let span = 30, curve = [], marks = [], alarms = {};
+let span = 30, curve = [], marks = [], alarms = {}, links = {};
 const $ = id => document.getElementById(id);
 const fmt = (v, d) => (v === null || v === undefined) ? "–" : Number(v).toFixed(d);
 
@@ -83,7 +85,22 @@ function showAlarms() {
   el.textContent = names.map(n => n.toUpperCase().replace("_", " ") + " since " + alarms[n].wall_time +
     " (t = " + fmt(alarms[n].t_s, 1) + " s): " + (alarms[n].message || "")).join("  ·  ");
 }
+// Each capture agent's link (monitor --subscribe): frames lost, restarts, clock offset.
+function showNetwork() {
+  const el = $("network");
+  el.textContent = "";
+  for (const l of Object.values(links)) {
+    const item = document.createElement("span");
+    if (l.lost > 0 || l.runs > 1) item.className = "lost";
+    item.textContent = l.camera + ": " + l.lost + " frame" + (l.lost === 1 ? "" : "s") + " lost of " +
+      (l.received + l.lost) + (l.runs > 1 ? ", " + l.runs + " agent runs" : "") +
+      (l.clock ? ", clock " + (l.clock.offset_s >= 0 ? "+" : "") + fmt(l.clock.offset_s, 4) + " s ± " +
+        fmt(1e3 * l.clock.uncertainty_s, 2) + " ms" : "") + "   ";
+    el.appendChild(item);
+  }
+}
 function logEvent(e) {
+  if (e.type === "network") { links[e.camera] = e; showNetwork(); return; }
   if (e.type === "breath") marks.push(e.breath);
   const div = document.createElement("div");
   div.className = e.type;
@@ -108,7 +125,7 @@ function connect() {
   es.onerror = () => { $("conn").className = "down"; $("conn").textContent = "reconnecting…"; };
   es.addEventListener("snapshot", m => {
     const s = JSON.parse(m.data);
-    span = s.curve_s; curve = s.curve; marks = []; alarms = s.alarms || {};
+    span = s.curve_s; curve = s.curve; marks = []; alarms = s.alarms || {}; links = {};
     $("log").textContent = "";
     $("status").textContent = s.status;
     for (const e of s.events) logEvent(e);

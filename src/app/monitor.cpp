@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <thread>
 
 #include "app/commands.h"
@@ -82,6 +83,19 @@ json event_json(const MonitorEvent& e) {
                    {"it_s", b.it_s}};
   }
   j["figures"] = figures_json(e.figures);
+  return j;
+}
+
+// One camera's link as the network source counts it (monitor --subscribe):
+// frames received and lost, agent runs, and its clock's offset to this
+// computer's (null on the agents' own clocks).
+json network_json(const net::NetworkCameraCount& c) {
+  json j = {{"camera", c.camera}, {"received", c.received}, {"lost", c.lost}, {"runs", c.runs}};
+  j["clock"] = c.clock_estimates == 0 ? json(nullptr)
+                                      : json{{"offset_s", c.clock_offset_s},
+                                             {"uncertainty_s", c.clock_uncertainty_s},
+                                             {"drift_ppm", c.clock_drift_ppm},
+                                             {"estimates", c.clock_estimates}};
   return j;
 }
 
@@ -286,6 +300,25 @@ void run(const MonitorArgs& a) {
     forward(stage.warnings(), warnings_seen);
     forward(source->warnings(), source_warnings_seen);
   };
+  // The agents' links as events: a camera's line when it is first seen, when
+  // it loses frames or its agent restarts, and at each new clock estimate.
+  std::map<std::string, net::NetworkCameraCount> network_logged;
+  auto network_events = [&](double t) {
+    if (!src.live) return;
+    for (const net::NetworkCameraCount& c : net::network_counts(*src.live)) {
+      const auto it = network_logged.find(c.camera);
+      if (it != network_logged.end() && it->second.lost == c.lost && it->second.runs == c.runs &&
+          it->second.clock_estimates == c.clock_estimates &&
+          it->second.clock_uncertainty_s == c.clock_uncertainty_s &&
+          it->second.clock_offset_s == c.clock_offset_s)
+        continue;
+      network_logged[c.camera] = c;
+      json j = {{"type", "network"}, {"t_s", t}};
+      j.update(network_json(c));
+      log(j);
+      if (dash) dash->event(j.dump());
+    }
+  };
   int64_t frames = 0;
   std::vector<std::string> cameras_stopped;
   // Ctrl-C (or SIGTERM) ends the stream: everything so far is summarised and written.
@@ -307,6 +340,7 @@ void run(const MonitorArgs& a) {
     }
     if (samples.empty()) handle(monitor.tick(f->t_s));
     volume_warnings(f->t_s);
+    network_events(f->t_s);
     // A camera left out is an alarm while the others carry the monitoring.
     const auto stopped = stage.cameras_stopped();
     if (stopped != cameras_stopped) {
@@ -371,6 +405,11 @@ void run(const MonitorArgs& a) {
                     {"p95", percentile(latency_ms, 95)},
                     {"p99", percentile(latency_ms, 99)},
                     {"max", percentile(latency_ms, 100)}}}};
+  if (src.live) {
+    summary["network"] = json::array();
+    for (const net::NetworkCameraCount& c : net::network_counts(*src.live))
+      summary["network"].push_back(network_json(c));
+  }
   log(summary);
   if (dash) {
     dash->event(summary.dump());

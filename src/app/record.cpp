@@ -76,13 +76,16 @@ void run(const RecordArgs& a) {
   SessionWriter writer(out.path(), names, intrinsics, wo);
   std::vector<int64_t> written(names.size(), 0);
   size_t warned = 0;
+  auto print_warnings = [&] {  // losses, restarts: as they happen
+    for (; warned < source->warnings().size(); ++warned)
+      std::fprintf(stderr, "record: %s\n", source->warnings()[warned].c_str());
+  };
   auto last_report = std::chrono::steady_clock::now();
   while (std::optional<Frame> f = source->next()) {
     writer.add_depth(f->camera, f->index, f->t_s, f->depth);
     if (f->ir) writer.add_ir(f->camera, f->index, f->t_s, *f->ir);
     ++written[f->camera];
-    for (; warned < source->warnings().size(); ++warned)
-      std::fprintf(stderr, "record: %s\n", source->warnings()[warned].c_str());
+    print_warnings();
     const auto now = std::chrono::steady_clock::now();
     if (now - last_report > std::chrono::seconds(5)) {
       last_report = now;
@@ -91,8 +94,7 @@ void run(const RecordArgs& a) {
       std::fprintf(stderr, "record: %lld frames written\n", static_cast<long long>(n));
     }
   }
-  for (; warned < source->warnings().size(); ++warned)
-    std::fprintf(stderr, "record: %s\n", source->warnings()[warned].c_str());
+  print_warnings();
   writer.finish();
   out.commit();
   std::printf("wrote %s%s:\n", a.out.c_str(), stop_requested() ? " (stopped by signal)" : "");

@@ -130,6 +130,7 @@ wait $pid_c $pid_d
 sleep 1
 kill -INT $pid_m
 wait $pid_m && grep -q "cam1: 120 frames received, 0 lost on the way, 1 agent run" "$dir/net-m.txt" && cmp -s "$dir/mon-p/volume.csv" "$dir/net-m/volume.csv" && echo "ok   monitor-agents-equals-process" || { echo "FAIL monitor-agents-equals-process"; tail -5 "$dir/net-m.txt"; fail=1; }
+grep -q '"type":"network","t_s":[-0-9.e+]*,"camera":"cam1","received":[0-9]*,"lost":0,"runs":1,"clock":null}' "$dir/net-m/events.jsonl" && grep -q '"network":\[{"camera":"cam[01]","received":120,"lost":0,"runs":1,"clock":null},{"camera":"cam[01]","received":120,"lost":0,"runs":1,"clock":null}\]' "$dir/net-m/events.jsonl" && echo "ok   monitor-network-events" || { echo "FAIL monitor-network-events"; grep network "$dir/net-m/events.jsonl" | head -3; fail=1; }
 # On the server's clock (the default): each agent's offset measured, one agent's clock 250 ms
 # off and 100 ppm fast; the cameras still line up, and the session says how it was timed.
 start_agent e "$dir/mon/exp10#cam0"
@@ -138,6 +139,18 @@ check record-server-clock 0 "cam1: 120 frames written, 120 received, 0 lost, 1 a
 wait $pid_e $pid_f
 grep -q "times: the server's clock" "$dir/net-clk/session.json" && echo "ok   record-server-clock-notes" || { echo "FAIL record-server-clock-notes"; fail=1; }
 check process-server-clock 0 "RR  [34][0-9]\." -- "$bin" process "$dir/net-clk" --rig "$dir/mon/exp10/truth/rig.json" --roi $roi10 -o "$dir/net-clk-p"
+# The monitor on the server's clock logs each agent's measured offset (agent − server) as it goes.
+start_agent g "$dir/mon/exp10#cam0"
+start_agent h "$dir/mon/exp10#cam1" --clock-shift 0.25 --clock-drift-ppm 100
+"$bin" monitor --subscribe tcp://127.0.0.1:$port_g --subscribe tcp://127.0.0.1:$port_h --rig "$dir/mon/exp10/truth/rig.json" --roi $roi10 --events "$dir/net-clk-m.jsonl" > "$dir/net-clk-m.txt" 2>&1 &
+pid_m=$!
+wait $pid_g $pid_h
+sleep 1
+kill -INT $pid_m
+# Each camera's last estimate: cam1's offset is cam0's + 0.25 s, plus the time between the two
+# agents' starts (their clocks count from their own start; net_tests check the 2 ms goal).
+offset_of() { grep "\"type\":\"network\".*\"camera\":\"$1\"" "$dir/net-clk-m.jsonl" | tail -1 | sed -n 's/.*"offset_s":\([-0-9.e+]*\).*/\1/p'; }
+wait $pid_m && awk -v a="$(offset_of cam0)" -v b="$(offset_of cam1)" 'BEGIN { d = b - a - 0.25; exit !(a != "" && b != "" && d > -0.002 && d < 1) }' && echo "ok   monitor-clock-events" || { echo "FAIL monitor-clock-events"; grep network "$dir/net-clk-m.jsonl" | tail -2; tail -3 "$dir/net-clk-m.txt"; fail=1; }
 check record-no-agent 1 "0 of 1 cameras sent a frame within 1 s" -- "$bin" record --subscribe tcp://127.0.0.1:9 --wait 1 -o "$dir/net-none"
 [ ! -e "$dir/net-none" ] && echo "ok   record-no-partial" || { echo "FAIL record-no-partial"; fail=1; }
 check capture-two-cameras 1 "has several cameras (cam0, cam1): choose one with #CAMERA" -- "$bin" capture "$dir/mon/exp10" --publish 'tcp://127.0.0.1:*'

@@ -65,7 +65,7 @@ breathcam_test(report_tests
 
 # The dashboard in Debian's headless Chromium (scripts/test.sh installs
 # chromium and playwright-core). Not in the sanitizer build: it tests the
-# page, not memory, and takes half a minute of real time.
+# page, not memory, and takes about 45 s of real time.
 if(NOT BREATHCAM_SANITIZE)
   find_program(NODE node)
   if(NODE AND EXISTS /usr/bin/chromium AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/dashboard/node_modules/playwright-core)

@@ -92,8 +92,8 @@ function showNetwork() {
   for (const l of Object.values(links)) {
     const item = document.createElement("span");
     if (l.lost > 0 || l.runs > 1) item.className = "lost";
-    item.textContent = l.camera + ": " + l.lost + " frame" + (l.lost === 1 ? "" : "s") + " lost of " +
-      (l.received + l.lost) + (l.runs > 1 ? ", " + l.runs + " agent runs" : "") +
+    item.textContent = l.camera + ": " + l.lost + " frame" + (l.lost === 1 ? "" : "s") + " lost" +
+      (l.runs > 1 ? ", " + l.runs + " agent runs" : "") +
       (l.clock ? ", clock " + (l.clock.offset_s >= 0 ? "+" : "") + fmt(l.clock.offset_s, 4) + " s ± " +
         fmt(1e3 * l.clock.uncertainty_s, 2) + " ms" : "") + "   ";
     el.appendChild(item);

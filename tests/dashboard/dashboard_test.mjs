@@ -2,7 +2,8 @@
 // the page loads, its numbers change as breaths arrive, it recovers after a
 // reload (the browser disconnecting and reconnecting), a client that never
 // reads does not hold the monitor up, and the apnea alarm shows during the
-// simulated apnea. Saves a screenshot.
+// simulated apnea. Saves a screenshot. Then a monitor subscribed to two
+// capture agents shows each camera's link (frames lost, clock) on its page.
 //
 //   node dashboard_test.mjs BREATHCAM_BINARY OUT_DIR
 import { spawn } from "node:child_process";
@@ -52,6 +53,62 @@ function stalledClient() {
   });
   s.on("error", () => {});
   return s;
+}
+
+// The network: two capture agents replay a simulated session's cameras (one
+// agent's clock 250 ms ahead), and a monitor subscribed to them shows each
+// camera's link, frames lost and clock offset, on its page, after a reload too.
+const children = [];
+const run = (args) => new Promise((resolve, reject) => {
+  const p = spawn(bin, args, { stdio: ["ignore", "ignore", "inherit"] });
+  p.on("exit", (code) => code === 0 ? resolve() : reject(new Error(`${args[0]} exited with ${code}`)));
+});
+function startAgent(source, extra) {  // resolves to the agent's port
+  const p = spawn(bin, ["capture", source, "--publish", "tcp://127.0.0.1:*", ...extra],
+    { stdio: ["ignore", "pipe", "inherit"] });
+  children.push(p);
+  let out = "";
+  return new Promise((resolve, reject) => {
+    p.stdout.on("data", (d) => {
+      out += d;
+      const m = out.match(/ on tcp:\/\/127\.0\.0\.1:(\d+)\n/);
+      if (m) resolve(m[1]);
+    });
+    p.on("exit", () => reject(new Error("capture ended before publishing: " + out)));
+  });
+}
+async function networkPhase() {
+  const session = `${outDir}/net-session`;
+  await run(["simulate", "--preset", "paper-table1", "--experiments", "10", "--duration", "12",
+    "--fps", "15", "--out", session, "--force"]);
+  const exp = `${session}/exp10`;
+  const a = await startAgent(`${exp}#cam0`, []);
+  const b = await startAgent(`${exp}#cam1`, ["--clock-shift", "0.25"]);
+  const nport = port + 1;
+  const m = spawn(bin, ["monitor", "--subscribe", `tcp://127.0.0.1:${a}`, "--subscribe",
+    `tcp://127.0.0.1:${b}`, "--rig", `${exp}/truth/rig.json`, "--roi", roi,
+    "--http", `127.0.0.1:${nport}`, "--http-linger", "30", "--events", `${outDir}/net-events.jsonl`],
+    { stdio: ["ignore", "ignore", "inherit"] });
+  children.push(m);
+  const page = await browser.newPage();
+  for (let k = 0; k < 100; ++k) {
+    try { await page.goto(`http://127.0.0.1:${nport}/`); break; } catch { await new Promise((r) => setTimeout(r, 200)); }
+  }
+  const links = /cam0: 0 frames lost, clock [-+]\d+\.\d{4} s ± \d+\.\d\d ms.*cam1: 0 frames lost, clock /;
+  const shown = async () => {
+    for (let k = 0; k < 75; ++k) {
+      const t = await page.textContent("#network");
+      if (links.test(t)) return t;
+      await new Promise((r) => setTimeout(r, 200));
+    }
+    return await page.textContent("#network");
+  };
+  const t1 = await shown();
+  check(links.test(t1), `each agent's link on the page: ${t1}`);
+  await page.reload();
+  const t2 = await shown();
+  check(links.test(t2), `and after a reload: ${t2}`);
+  await page.close();
 }
 
 const browser = await chromium.launch({
@@ -110,10 +167,12 @@ try {
   const events = readFileSync(eventsPath, "utf8").trim().split("\n").map((l) => JSON.parse(l));
   check(events.some((e) => e.type === "alarm_raised" && e.alarm === "apnea"), "apnea in events.jsonl");
   stalled.destroy();
+  await networkPhase();
 } catch (e) {
   check(false, String(e));
 } finally {
   await browser.close();
   monitor.kill();
+  for (const p of children) p.kill();
 }
 process.exit(failed ? 1 : 0);

@@ -373,15 +373,11 @@ void run(const MonitorArgs& a) {
   std::printf("\nend of stream: %lld frames, %.1f s of recording in %.1f s (%.1f× real time)\n",
               static_cast<long long>(frames), span, wall, wall > 0 ? span / wall : 0.0);
   if (src.live)
-    for (const net::NetworkCameraCount& c : net::network_counts(*src.live)) {
-      char clock[96] = "";
-      if (c.clock_estimates)
-        std::snprintf(clock, sizeof clock, "; clock offset %+.6f s ± %.2f ms, drift %+.0f ppm",
-                      c.clock_offset_s, 1e3 * c.clock_uncertainty_s, c.clock_drift_ppm);
+    for (const net::NetworkCameraCount& c : net::network_counts(*src.live))
       std::printf("  %s: %llu frames received, %llu lost on the way, %d agent run%s%s\n",
                   c.camera.c_str(), static_cast<unsigned long long>(c.received),
-                  static_cast<unsigned long long>(c.lost), c.runs, c.runs == 1 ? "" : "s", clock);
-    }
+                  static_cast<unsigned long long>(c.lost), c.runs, c.runs == 1 ? "" : "s",
+                  c.clock_estimates ? ("; clock offset " + net::clock_text(c)).c_str() : "");
   std::printf(
       "latency, frame in → volume sample out, over %zu samples: median %.2f ms, p95 %.2f ms, "
       "p99 %.2f ms, max %.2f ms (goal ≤ 50 ms)\n",

@@ -28,14 +28,6 @@ struct RecordArgs {
   std::string clock = "server";
 };
 
-// An agent clock's offset as notes and summaries give it.
-std::string clock_text(const net::NetworkCameraCount& c) {
-  char buf[128];
-  std::snprintf(buf, sizeof buf, "%+.6f s ± %.2f ms, drift %+.0f ppm", c.clock_offset_s,
-                1e3 * c.clock_uncertainty_s, c.clock_drift_ppm);
-  return buf;
-}
-
 void run(const RecordArgs& a) {
   catch_stop_signals();
   PartialFolder out(a.out, a.force);  // moved into place when complete
@@ -67,7 +59,7 @@ void run(const RecordArgs& a) {
         "the start:";
     std::string sep = " ";
     for (const net::NetworkCameraCount& c : net::network_counts(*source)) {
-      wo.notes += sep + c.camera + " " + clock_text(c);
+      wo.notes += sep + c.camera + " " + net::clock_text(c);
       sep = "; ";
     }
   } else {
@@ -106,7 +98,7 @@ void run(const RecordArgs& a) {
                 s.camera.c_str(), static_cast<long long>(w),
                 static_cast<unsigned long long>(s.received),
                 static_cast<unsigned long long>(s.lost), s.runs, s.runs == 1 ? "" : "s",
-                s.clock_estimates ? ("; clock " + clock_text(s)).c_str() : "");
+                s.clock_estimates ? ("; clock " + net::clock_text(s)).c_str() : "");
   }
 }
 

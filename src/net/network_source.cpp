@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <deque>
 #include <map>
 #include <set>
@@ -246,6 +247,13 @@ class NetworkSource : public FrameSource {
 std::unique_ptr<FrameSource> open_network_source(const std::vector<std::string>& endpoints,
                                                  const NetworkSourceOptions& options) {
   return std::make_unique<NetworkSource>(endpoints, options);
+}
+
+std::string clock_text(const NetworkCameraCount& c) {
+  char buf[128];
+  std::snprintf(buf, sizeof buf, "%+.6f s ± %.2f ms, drift %+.0f ppm", c.clock_offset_s,
+                1e3 * c.clock_uncertainty_s, c.clock_drift_ppm);
+  return buf;
 }
 
 std::vector<NetworkCameraCount> network_counts(const FrameSource& source) {

@@ -49,5 +49,8 @@ struct NetworkCameraCount {
 };
 /// The counts of a source that open_network_source made (empty for any other).
 std::vector<NetworkCameraCount> network_counts(const FrameSource& source);
+/// A camera's clock offset as summaries and notes give it:
+/// "+0.250123 s ± 0.25 ms, drift +100 ppm".
+std::string clock_text(const NetworkCameraCount& c);
 
 }  // namespace breathcam::net

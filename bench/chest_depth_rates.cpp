@@ -6,7 +6,9 @@
 // --no-breathing keeps the noise and drift but not the breath (Vt 1 µL): every
 // rate given is then wrong.
 //
-// usage: chest_depth_rates [--seeds N] [--distances 1,2,2.5,3] [--no-breathing]
+// --verbose prints each wrong or null curve's rate, spectrum and warnings.
+//
+// usage: chest_depth_rates [--seeds N] [--distances 1,2,2.5,3] [--no-breathing] [--verbose]
 #include <unsupported/Eigen/FFT>
 
 #include <cmath>
@@ -49,7 +51,7 @@ double plain_periodogram_bpm(const std::vector<VolumeSample>& c) {
 int main(int argc, char** argv) {
   int seeds = 20;
   std::vector<double> distances = {1, 2, 2.5, 3};
-  bool breathing = true;
+  bool breathing = true, verbose = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--seeds" && i + 1 < argc) {
@@ -60,10 +62,12 @@ int main(int argc, char** argv) {
       for (std::string d; std::getline(ss, d, ',');) distances.push_back(std::atof(d.c_str()));
     } else if (a == "--no-breathing") {
       breathing = false;
+    } else if (a == "--verbose") {
+      verbose = true;
     } else {
       std::fprintf(stderr,
                    "usage: chest_depth_rates [--seeds N] [--distances 1,2,2.5,3] "
-                   "[--no-breathing]\n");
+                   "[--no-breathing] [--verbose]\n");
       return a == "--help" ? 0 : 2;
     }
   }
@@ -89,12 +93,24 @@ int main(int argc, char** argv) {
         const BreathSummary b = analyse_breaths(r.curve);
         snr += r.snr() / (2 * seeds);
         plain += breathing && std::abs(plain_periodogram_bpm(r.curve) - truth) <= 1;
+        const bool ok = b.rr_bpm && breathing && std::abs(*b.rr_bpm - truth) <= 1;
         if (!b.rr_bpm)
           ++none;
-        else if (breathing && std::abs(*b.rr_bpm - truth) <= 1)
+        else if (ok)
           ++right;
         else
           ++wrong;
+        if (verbose && !ok) {
+          const RateEstimate& e = b.spectral;
+          std::fprintf(stderr,
+                       "%g m seed %llu truth %.2f: rr %s (%s), quality %.2f, spectral %s "
+                       "(peak %.2f, fa %.2g, coloured %.2g, robust %d)\n",
+                       d, static_cast<unsigned long long>(o.seed), truth,
+                       b.rr_bpm ? std::to_string(*b.rr_bpm).c_str() : "null", b.rr_source.c_str(),
+                       b.quality, e.rate_bpm ? std::to_string(*e.rate_bpm).c_str() : "null",
+                       e.peak_bpm, e.false_alarm, e.coloured_false_alarm, e.robust ? 1 : 0);
+          for (const std::string& w : b.warnings) std::fprintf(stderr, "    %s\n", w.c_str());
+        }
       }
     std::printf("| %g m | %.2f | %d | %d | %d | %s |\n", d, snr, right, wrong, none,
                 breathing ? std::to_string(plain).c_str() : "–");

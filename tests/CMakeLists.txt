@@ -11,7 +11,7 @@ function(breathcam_test name)
 endfunction()
 
 breathcam_test(io_tests
-  SOURCES io/frame_index_test.cpp io/png_test.cpp io/json_files_test.cpp io/session_test.cpp io/pinhole_test.cpp
+  SOURCES io/frame_index_test.cpp io/png_test.cpp io/json_files_test.cpp io/session_test.cpp io/session_appender_test.cpp io/pinhole_test.cpp
           io/volume_csv_test.cpp io/mkv_recording_test.cpp io/recording_session_test.cpp io/bag_recording_test.cpp
           io/fuzz_regression_test.cpp
   LIBS breathcam::io breathcam::rosbag opencv_core opencv_imgcodecs opencv_calib3d PkgConfig::FFMPEG)

@@ -1,14 +1,14 @@
 // breathcam record: the frames that capture agents send (docs/network.md),
-// written as a spec §3 session as they arrive.
+// written as a spec §3 session as they arrive, valid on disk after every
+// frame (io/session_appender.h), and continued with --resume.
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 
 #include "app/commands.h"
-#include "app/partial_folder.h"
 #include "app/stop_signal.h"
 #include "io/error.h"
-#include "io/session_writer.h"
+#include "io/session_appender.h"
 #include "net/network_source.h"
 
 namespace fs = std::filesystem;
@@ -24,13 +24,19 @@ struct RecordArgs {
   double duration_s = 0;
   double wait_s = 30;
   double idle_stop_s = 0;
-  bool force = false;
+  bool force = false, resume = false;
   std::string clock = "server";
 };
 
 void run(const RecordArgs& a) {
   catch_stop_signals();
-  PartialFolder out(a.out, a.force);  // moved into place when complete
+  if (a.resume && !fs::exists(fs::path(a.out) / "session.json"))
+    fail(a.out, "cannot resume: not a session (no session.json)");
+  if (!a.resume && !a.force && fs::exists(a.out) &&
+      !(fs::is_directory(a.out) && fs::is_empty(a.out)))
+    fail(a.out,
+         "exists and is not an empty folder (continue it with --resume, or replace it with "
+         "--force)");
   net::NetworkSourceOptions no;
   no.cameras = a.cameras;
   no.wait_s = a.wait_s;
@@ -50,8 +56,8 @@ void run(const RecordArgs& a) {
                  c.intrinsics.height);
   }
 
-  SessionWriterOptions wo;
-  wo.notes = "recorded by breathcam record from";
+  SessionAppenderOptions wo;
+  wo.notes = std::string(a.resume ? "resumed" : "recorded") + " by breathcam record from";
   for (const std::string& e : a.subscribe) wo.notes += " " + e;
   if (no.server_clock) {
     wo.notes +=
@@ -65,40 +71,80 @@ void run(const RecordArgs& a) {
   } else {
     wo.notes += "; times: each agent's own clock";
   }
-  SessionWriter writer(out.path(), names, intrinsics, wo);
-  std::vector<int64_t> written(names.size(), 0);
+  // The folder is made only now that the cameras are known: a record that
+  // never heard from its agents leaves nothing behind.
+  if (a.force && !a.resume) {
+    std::error_code ec;
+    fs::remove_all(a.out, ec);
+    if (ec) fail(a.out, "cannot replace: " + ec.message());
+  }
+  const std::unique_ptr<SessionAppender> writer =
+      a.resume ? SessionAppender::resume(a.out, names, intrinsics, wo)
+               : SessionAppender::create(a.out, names, intrinsics, wo);
+  std::vector<int64_t> before(names.size()), written(names.size(), 0), skipped(names.size(), 0);
+  for (size_t c = 0; c < names.size(); ++c) {
+    before[c] = writer->depth_frames(static_cast<int>(c));
+    if (before[c] > 0)
+      std::fprintf(stderr, "record: %s holds %lld frames up to t = %.3f s; continuing\n",
+                   names[c].c_str(), static_cast<long long>(before[c]),
+                   *writer->last_depth_time(static_cast<int>(c)));
+  }
   size_t warned = 0;
   auto print_warnings = [&] {  // losses, restarts: as they happen
     for (; warned < source->warnings().size(); ++warned)
       std::fprintf(stderr, "record: %s\n", source->warnings()[warned].c_str());
   };
+  auto total = [](const std::vector<int64_t>& v) {
+    int64_t n = 0;
+    for (int64_t x : v) n += x;
+    return n;
+  };
   auto last_report = std::chrono::steady_clock::now();
-  while (std::optional<Frame> f = source->next()) {
-    writer.add_depth(f->camera, f->index, f->t_s, f->depth);
-    if (f->ir) writer.add_ir(f->camera, f->index, f->t_s, *f->ir);
-    ++written[f->camera];
-    print_warnings();
-    const auto now = std::chrono::steady_clock::now();
-    if (now - last_report > std::chrono::seconds(5)) {
-      last_report = now;
-      int64_t n = 0;
-      for (int64_t w : written) n += w;
-      std::fprintf(stderr, "record: %lld frames written\n", static_cast<long long>(n));
+  try {
+    while (std::optional<Frame> f = source->next()) {
+      // A frame at a time the session already holds (a resumed session whose
+      // agents' clocks went back) cannot go into its index: counted, skipped.
+      if (!writer->add_depth(f->camera, f->t_s, f->depth)) {
+        if (skipped[f->camera]++ == 0)
+          std::fprintf(stderr,
+                       "record: %s: a frame at t = %.3f s, not after the session's last (%.3f s): "
+                       "skipped (and any more such)\n",
+                       names[f->camera].c_str(), f->t_s, *writer->last_depth_time(f->camera));
+        continue;
+      }
+      if (f->ir) writer->add_ir(f->camera, f->t_s, *f->ir);
+      ++written[f->camera];
+      print_warnings();
+      const auto now = std::chrono::steady_clock::now();
+      if (now - last_report > std::chrono::seconds(5)) {
+        last_report = now;
+        std::fprintf(stderr, "record: %lld frames written\n",
+                     static_cast<long long>(total(written)));
+      }
     }
+  } catch (const Error& e) {
+    // Disk full, say: the session holds every frame before the one that failed.
+    throw Error(std::string(e.what()) + "; " + a.out + " is a valid session of " +
+                std::to_string(total(before) + total(written)) +
+                " frames written before it (continue it with --resume)");
   }
   print_warnings();
-  writer.finish();
-  out.commit();
   std::printf("wrote %s%s:\n", a.out.c_str(), stop_requested() ? " (stopped by signal)" : "");
   for (const net::NetworkCameraCount& s : net::network_counts(*source)) {
     int64_t w = 0;
     for (size_t c = 0; c < names.size(); ++c)
       if (names[c] == s.camera) w = written[c];
-    std::printf("  %s: %lld frames written, %llu received, %llu lost, %d agent run%s%s\n",
-                s.camera.c_str(), static_cast<long long>(w),
-                static_cast<unsigned long long>(s.received),
-                static_cast<unsigned long long>(s.lost), s.runs, s.runs == 1 ? "" : "s",
-                s.clock_estimates ? ("; clock " + net::clock_text(s)).c_str() : "");
+    int64_t earlier = 0, skip = 0;
+    for (size_t c = 0; c < names.size(); ++c)
+      if (names[c] == s.camera) earlier = before[c], skip = skipped[c];
+    std::printf(
+        "  %s: %lld frames written%s%s, %llu received, %llu lost, %d agent run%s%s\n",
+        s.camera.c_str(), static_cast<long long>(w),
+        earlier ? (" (after " + std::to_string(earlier) + " of an earlier run)").c_str() : "",
+        skip ? (", " + std::to_string(skip) + " skipped (not after the last)").c_str() : "",
+        static_cast<unsigned long long>(s.received), static_cast<unsigned long long>(s.lost),
+        s.runs, s.runs == 1 ? "" : "s",
+        s.clock_estimates ? ("; clock " + net::clock_text(s)).c_str() : "");
   }
 }
 
@@ -126,6 +172,10 @@ void add_record_command(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--force", a->force, "Replace the output folder if it exists");
+  cmd->add_flag("--resume", a->resume,
+                "Continue the session in the output folder (one that record wrote, killed or "
+                "stopped): the same cameras, frames appended after its last")
+      ->excludes("--force");
   cmd->add_option("--clock", a->clock,
                   "server: every frame on this computer's clock (each agent's offset measured); "
                   "agent: the times the agents stamped")

@@ -33,6 +33,7 @@ add_library(breathcam_io
   png.cpp
   session.cpp
   session_writer.cpp
+  session_appender.cpp
   frame_source.cpp
   volume_csv.cpp
   atomic_write.cpp

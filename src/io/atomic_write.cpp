@@ -20,8 +20,9 @@ void atomic_write(const std::string& path, const std::string& contents) {
     out.write(contents.data(), static_cast<std::streamsize>(contents.size()));
     out.flush();
     if (!out) {
+      const int e = errno;
       std::remove(tmp.c_str());
-      fail(path, "write failed (disk full?)");
+      fail(path, std::string("write failed: ") + std::strerror(e));
     }
   }
   std::error_code ec;

@@ -8,6 +8,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "io/detail/atomic_write.h"
 #include "io/error.h"
 
 namespace breathcam {
@@ -55,14 +56,26 @@ void check_size(const std::string& path, const cv::Mat& m, int w, int h) {
                    std::to_string(m.cols) + "×" + std::to_string(m.rows));
 }
 
-void encode_png(const std::string& path, const cv::Mat& m, int compression) {
+std::string encode_png(const cv::Mat& m, int compression) {
   std::vector<uint8_t> buf;
   if (!cv::imencode(".png", m, buf, {cv::IMWRITE_PNG_COMPRESSION, compression}))
-    fail(path, "PNG encoding failed");
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) fail(path, std::string("cannot write: ") + std::strerror(errno));
-  out.write(reinterpret_cast<const char*>(buf.data()), static_cast<std::streamsize>(buf.size()));
-  if (!out) fail(path, "write failed (disk full?)");
+    throw Error("PNG encoding failed");
+  return std::string(buf.begin(), buf.end());
+}
+
+cv::Mat depth_mat(const DepthImage& image) {
+  return cv::Mat(image.height, image.width, CV_16UC1, const_cast<uint16_t*>(image.mm.data()));
+}
+
+cv::Mat grey_mat(const GreyImage& image) {
+  if (image.bits == 16)
+    return cv::Mat(image.height, image.width, CV_16UC1, const_cast<uint16_t*>(image.values.data()));
+  cv::Mat m(image.height, image.width, CV_8UC1);
+  for (int v = 0; v < image.height; ++v)
+    for (int u = 0; u < image.width; ++u)
+      m.at<uint8_t>(v, u) = static_cast<uint8_t>(
+          std::min<uint16_t>(255, image.values[static_cast<size_t>(v) * image.width + u]));
+  return m;
 }
 
 }  // namespace
@@ -125,23 +138,20 @@ ColorImage read_color_image(const std::string& path, int expected_width, int exp
   return img;
 }
 
+std::string depth_png_bytes(const DepthImage& image, int compression) {
+  return encode_png(depth_mat(image), compression);
+}
+
+std::string grey_png_bytes(const GreyImage& image, int compression) {
+  return encode_png(grey_mat(image), compression);
+}
+
 void write_depth_png(const std::string& path, const DepthImage& image, int compression) {
-  const cv::Mat m(image.height, image.width, CV_16UC1, const_cast<uint16_t*>(image.mm.data()));
-  encode_png(path, m, compression);
+  detail::atomic_write(path, depth_png_bytes(image, compression));
 }
 
 void write_grey_png(const std::string& path, const GreyImage& image, int compression) {
-  cv::Mat m;
-  if (image.bits == 16) {
-    m = cv::Mat(image.height, image.width, CV_16UC1, const_cast<uint16_t*>(image.values.data()));
-  } else {
-    m.create(image.height, image.width, CV_8UC1);
-    for (int v = 0; v < image.height; ++v)
-      for (int u = 0; u < image.width; ++u)
-        m.at<uint8_t>(v, u) = static_cast<uint8_t>(
-            std::min<uint16_t>(255, image.values[static_cast<size_t>(v) * image.width + u]));
-  }
-  encode_png(path, m, compression);
+  detail::atomic_write(path, grey_png_bytes(image, compression));
 }
 
 }  // namespace breathcam

@@ -15,7 +15,11 @@ ColorImage read_color_image(const std::string& path, int expected_width = 0,
                             int expected_height = 0);
 
 /// compression: zlib level 0–9 (1 is fast and still about 2× smaller than raw).
+/// The file appears whole or not at all (a temporary file renamed into place).
 void write_depth_png(const std::string& path, const DepthImage& image, int compression = 1);
 void write_grey_png(const std::string& path, const GreyImage& image, int compression = 1);
+/// The bytes those write, for writers that place the file themselves.
+std::string depth_png_bytes(const DepthImage& image, int compression = 1);
+std::string grey_png_bytes(const GreyImage& image, int compression = 1);
 
 }  // namespace breathcam

@@ -153,6 +153,28 @@ offset_of() { grep "\"type\":\"network\".*\"camera\":\"$1\"" "$dir/net-clk-m.jso
 wait $pid_m && awk -v a="$(offset_of cam0)" -v b="$(offset_of cam1)" 'BEGIN { d = b - a - 0.25; exit !(a != "" && b != "" && d > -0.002 && d < 1) }' && echo "ok   monitor-clock-events" || { echo "FAIL monitor-clock-events"; grep network "$dir/net-clk-m.jsonl" | tail -2; tail -3 "$dir/net-clk-m.txt"; fail=1; }
 check record-no-agent 1 "0 of 1 cameras sent a frame within 1 s" -- "$bin" record --subscribe tcp://127.0.0.1:9 --wait 1 -o "$dir/net-none"
 [ ! -e "$dir/net-none" ] && echo "ok   record-no-partial" || { echo "FAIL record-no-partial"; fail=1; }
+# record is valid on disk after every frame (io/session_appender.h): killed with SIGKILL
+# halfway, its session opens; --resume continues it, skipping the frames it already holds
+# (the agents replay from the start), and the result is the whole session, frame for frame.
+start_agent k "$dir/mon/exp10#cam0"
+start_agent l "$dir/mon/exp10#cam1"
+"$bin" record --subscribe tcp://127.0.0.1:$port_k --subscribe tcp://127.0.0.1:$port_l --clock agent --idle-stop 2 -o "$dir/net-kill" > "$dir/net-kill.txt" 2>&1 &
+pid_r=$!
+for _ in $(seq 100); do n=$(grep -c png "$dir/net-kill/cam1/depth.txt" 2>/dev/null); [ "${n:-0}" -ge 30 ] && break; sleep 0.05; done
+kill -KILL $pid_r
+wait $pid_r 2>/dev/null
+killed_frames=$(grep -c png "$dir/net-kill/cam0/depth.txt")
+check record-killed-is-a-session 0 "cam0" -- "$bin" inspect "$dir/net-kill"
+[ "$killed_frames" -gt 0 ] && [ "$killed_frames" -lt 120 ] && echo "ok   record-killed-halfway ($killed_frames frames)" || { echo "FAIL record-killed-halfway: $killed_frames frames"; fail=1; }
+wait $pid_k $pid_l
+start_agent k "$dir/mon/exp10#cam0"
+start_agent l "$dir/mon/exp10#cam1"
+check record-resume 0 "cam0: [0-9]* frames written (after $killed_frames of an earlier run), [0-9]* skipped" -- "$bin" record --subscribe tcp://127.0.0.1:$port_k --subscribe tcp://127.0.0.1:$port_l --clock agent --idle-stop 2 --resume -o "$dir/net-kill"
+wait $pid_k $pid_l
+"$bin" process "$dir/net-kill" --rig "$dir/mon/exp10/truth/rig.json" --roi $roi10 -o "$dir/net-kill-p" >/dev/null 2>&1
+cmp -s "$dir/mon-p/volume.csv" "$dir/net-kill-p/volume.csv" && echo "ok   record-resumed-equals-session" || { echo "FAIL record-resumed-equals-session"; for c in cam0 cam1; do diff "$dir/mon/exp10/$c/depth.txt" "$dir/net-kill/$c/depth.txt" | head -4; done; fail=1; }
+check record-in-use 1 "exists and is not an empty folder (continue it with --resume" -- "$bin" record --subscribe tcp://127.0.0.1:9 --wait 1 -o "$dir/net-kill"
+check record-resume-not-a-session 1 "cannot resume: not a session" -- "$bin" record --subscribe tcp://127.0.0.1:9 --wait 1 --resume -o "$dir/net-none2"
 check capture-two-cameras 1 "has several cameras (cam0, cam1): choose one with #CAMERA" -- "$bin" capture "$dir/mon/exp10" --publish 'tcp://127.0.0.1:*'
 check capture-bad-endpoint 1 "cannot bind" -- "$bin" capture "$dir/mon/exp10#cam0" --publish tcp://nowhere:x
 # A camera that stops mid-run: the monitor carries on with the other and says so.

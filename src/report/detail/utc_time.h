@@ -1,0 +1,19 @@
+#pragma once
+/// UTC times as FHIR writes them (a dateTime or instant with seconds and the
+/// zone "Z"), to and from microseconds since 1970-01-01T00:00:00Z.
+#include <cstdint>
+#include <optional>
+#include <string>
+
+namespace breathcam::detail {
+
+/// "YYYY-MM-DDThh:mm:ss[.f…]Z", at most 6 fraction digits, a real calendar
+/// date in years 1970–9999, no leap second: µs since the epoch; std::nullopt
+/// for anything else (other zones, missing seconds, 2023-02-29, …).
+std::optional<std::int64_t> parse_utc_us(const std::string& text);
+
+/// The inverse: seconds always, the fraction only when not zero (3 digits for
+/// whole milliseconds, else 6), then "Z".
+std::string format_utc_us(std::int64_t us);
+
+}  // namespace breathcam::detail

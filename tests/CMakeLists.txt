@@ -60,7 +60,7 @@ breathcam_test(breath_tests
   LIBS breathcam::breath breathcam::sim)
 
 breathcam_test(report_tests
-  SOURCES report/report_test.cpp
+  SOURCES report/report_test.cpp report/fhir_bundle_test.cpp
   LIBS breathcam::report nlohmann_json::nlohmann_json)
 
 # The dashboard in Debian's headless Chromium (scripts/test.sh installs

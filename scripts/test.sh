@@ -10,6 +10,11 @@ if ! [ -d tests/dashboard/node_modules/playwright-core ] ||
   [ tests/dashboard/package-lock.json -nt tests/dashboard/node_modules/.package-lock.json ]; then
   (cd tests/dashboard && npm ci --no-audit --no-fund)
 fi
+# The FHIR export's test validates bundles with Ajv against HL7's FHIR R4 JSON schema (npm).
+if ! [ -d tests/fhir/node_modules/ajv ] ||
+  [ tests/fhir/package-lock.json -nt tests/fhir/node_modules/.package-lock.json ]; then
+  (cd tests/fhir && npm ci --no-audit --no-fund)
+fi
 if [ "${1:-}" = "--sanitize" ]; then
   bash scripts/build.sh --sanitize
   export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1

@@ -176,8 +176,8 @@ Json device(const std::string& uuid, const std::string& name, const char* name_t
 std::string fhir_bundle_json(const ReportContext& c, const BreathSummary& b,
                              const FhirOptions& options) {
   check_options(options);
-  const std::string version =
-      options.software_version.empty() ? BREATHCAM_VERSION : fhir_string(options.software_version);
+  std::string version = fhir_string(options.software_version);
+  if (version.empty()) version = BREATHCAM_VERSION;
 
   // Identifiers: the same report and options always give the same UUIDs.
   const std::string seed = options.bundle_id.empty()

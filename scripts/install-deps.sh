@@ -21,6 +21,8 @@ packages=(
   librosbag-storage-dev libroscpp-core-dev libsensor-msgs-dev
   # Capture agents and the server (net/): ZeroMQ and its C++ binding.
   libzmq3-dev cppzmq-dev
+  # SHA-1 for the FHIR export's name-based UUIDs (report/): OpenSSL's libcrypto.
+  libssl-dev
   chromium
 )
 

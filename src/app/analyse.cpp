@@ -5,6 +5,7 @@
 #include <system_error>
 
 #include "app/breath_summary.h"
+#include "app/clinical_exports.h"
 #include "app/commands.h"
 #include "app/pipeline.h"
 #include "breath/breath_analysis.h"
@@ -23,9 +24,11 @@ struct AnalyseArgs {
   std::string curve, out;
   bool invert = false;
   BreathFitOptions fit;
+  ExportFlags exports;
 };
 
 void run(const AnalyseArgs& a) {
+  check_export_flags(a.exports);
   std::vector<VolumeSample> curve = read_volume_curve(a.curve);
   if (a.invert)
     for (auto& s : curve) s.volume_ml = -s.volume_ml;
@@ -36,16 +39,17 @@ void run(const AnalyseArgs& a) {
   std::printf("%s: %zu samples over %.1f s (%.1f Hz)%s\n", a.curve.c_str(), curve.size(),
               duration_s, rate_hz(curve), a.invert ? ", sign inverted" : "");
   print_breath_summary(breaths);
-  if (a.out.empty()) return;
-  const fs::path out(a.out);
-  std::error_code ec;
-  fs::create_directories(out, ec);
-  if (ec) fail(a.out, "cannot create the output folder: " + ec.message());
   ReportContext rc;
   rc.session = a.curve;
   rc.method = "curve";  // spec §6; no cameras
   rc.duration_s = duration_s;
   rc.volume_rate_hz = rate_hz(curve);
+  write_exports(a.exports, rc, breaths);
+  if (a.out.empty()) return;
+  const fs::path out(a.out);
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec) fail(a.out, "cannot create the output folder: " + ec.message());
   write_report_json((out / "report.json").string(), rc, breaths);
   // The plot shows the curve as analysed (inverted with --invert), breaths marked on it.
   write_volume_plot_svg((out / "volume.svg").string(), curve, breaths,
@@ -69,6 +73,7 @@ void add_analyse_command(CLI::App& app) {
                 "Flip the curve's sign before analysis, for curves that fall on inspiration: "
                 "e.g. the distance from a camera in front of the patient to the chest");
   add_breath_fit_flags(cmd, args->fit, "auto");
+  add_export_flags(cmd, args->exports);
   cmd->footer(
       "A curve from a belt, a spirometer or another camera is analysed once written as t_s,"
       "volume_ml; only its shape matters, so a unit other than mL just changes the volumes' "

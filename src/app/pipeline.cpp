@@ -290,8 +290,8 @@ PipelineResult run_pipeline(const SourceFactory& make_source, const Rig& rig,
   return res;
 }
 
-void write_pipeline_outputs(const std::string& out_dir, const std::string& label,
-                            const PipelineOptions& a, const PipelineResult& r) {
+ReportContext write_pipeline_outputs(const std::string& out_dir, const std::string& label,
+                                     const PipelineOptions& a, const PipelineResult& r) {
   const fs::path out(out_dir);
   fs::create_directories(out);
   write_volume_csv((out / "volume.csv").string(), r.curve);
@@ -306,6 +306,7 @@ void write_pipeline_outputs(const std::string& out_dir, const std::string& label
   write_report_json((out / "report.json").string(), rc, r.breaths);
   write_volume_plot_svg((out / "volume.svg").string(), r.curve, r.breaths,
                         fs::path(label).filename().string() + " — " + a.method);
+  return rc;
 }
 
 void print_pipeline_summary(const PipelineOptions& a, const PipelineResult& r) {

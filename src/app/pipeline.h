@@ -12,6 +12,7 @@
 #include "breath/breath_analysis.h"
 #include "io/frame_source.h"
 #include "io/types.h"
+#include "report/report_json.h"
 #include "volume/poisson_volume.h"
 
 namespace breathcam {
@@ -81,9 +82,9 @@ using SourceFactory = std::function<std::unique_ptr<FrameSource>()>;
 PipelineResult run_pipeline(const SourceFactory& make_source, const Rig& rig,
                             std::optional<Roi> roi, const PipelineOptions& options,
                             const std::string& label, const std::string& out_dir);
-/// volume.csv, report.json, volume.svg, roi.json.
-void write_pipeline_outputs(const std::string& out_dir, const std::string& label,
-                            const PipelineOptions& options, const PipelineResult& result);
+/// volume.csv, report.json, volume.svg, roi.json; returns report.json's context.
+ReportContext write_pipeline_outputs(const std::string& out_dir, const std::string& label,
+                                     const PipelineOptions& options, const PipelineResult& result);
 void print_pipeline_summary(const PipelineOptions& options, const PipelineResult& result);
 std::string roi_flag(const Roi& roi);
 /// The --roi flag's six numbers (xmin,ymin,zmin,xmax,ymax,zmax, m) as a box;

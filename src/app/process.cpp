@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "app/clinical_exports.h"
 #include "app/commands.h"
 #include "app/frame_input.h"
 #include "app/pipeline.h"
@@ -23,9 +24,11 @@ struct ProcessArgs {
   std::string session, rig, out;
   std::vector<double> roi;
   PipelineOptions pipeline;
+  ExportFlags exports;
 };
 
 void run(ProcessArgs a) {
+  check_export_flags(a.exports);
   const FrameInput input = open_frame_input(a.inputs, a.recording, "process");
   a.session = input.label;
   const Rig rig = read_rig(a.rig);
@@ -53,10 +56,11 @@ void run(ProcessArgs a) {
   std::printf("roi (%s): %s  (x %.3f…%.3f, y %.3f…%.3f, z %.3f…%.3f m)\n", r.roi_from.c_str(),
               roi_flag(r.roi).c_str(), r.roi.min.x(), r.roi.max.x(), r.roi.min.y(), r.roi.max.y(),
               r.roi.min.z(), r.roi.max.z());
-  write_pipeline_outputs(a.out, a.session, a.pipeline, r);
+  const ReportContext rc = write_pipeline_outputs(a.out, a.session, a.pipeline, r);
   print_pipeline_summary(a.pipeline, r);
   std::printf("wrote %s: volume.csv, report.json, volume.svg, roi.json (reuse with --roi %s)\n",
               a.out.c_str(), roi_flag(r.roi).c_str());
+  write_exports(a.exports, rc, r.breaths);
 }
 
 }  // namespace
@@ -77,6 +81,7 @@ void add_process_command(CLI::App& app) {
                   "Region of interest, world metres: xmin,ymin,zmin,xmax,ymax,zmax")
       ->delimiter(',');
   add_pipeline_flags(cmd, args->pipeline);
+  add_export_flags(cmd, args->exports);
   add_recording_flags(cmd, args->recording);
   cmd->callback([args] { run(*args); });
 }

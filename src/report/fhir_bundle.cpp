@@ -106,19 +106,6 @@ std::int64_t utc_option(const std::string& text, const char* name) {
   return *us;
 }
 
-void check_options(const FhirOptions& o) {
-  if (!o.start_utc.empty()) utc_option(o.start_utc, "start time");
-  if (!o.issued_utc.empty()) utc_option(o.issued_utc, "issue time");
-  for (const char c : o.patient_reference)
-    if (static_cast<unsigned char>(c) <= 0x20 || c == 0x7F)
-      fail(kWhere, "patient reference \"" + o.patient_reference +
-                       "\" has a space or control character (expected e.g. Patient/123)");
-  bool id_ok = o.bundle_id.size() <= 64;
-  for (const char c : o.bundle_id)
-    id_ok = id_ok && (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '.');
-  if (!id_ok) fail(kWhere, "bundle id \"" + o.bundle_id + "\" is not 1–64 of A–Z a–z 0–9 - .");
-}
-
 /// The figures' shared context: Observation.effectivePeriod, issued, notes.
 struct Shared {
   std::optional<Json> period;
@@ -173,9 +160,22 @@ Json device(const std::string& uuid, const std::string& name, const char* name_t
 
 }  // namespace
 
+void check_fhir_options(const FhirOptions& o) {
+  if (!o.start_utc.empty()) utc_option(o.start_utc, "start time");
+  if (!o.issued_utc.empty()) utc_option(o.issued_utc, "issue time");
+  for (const char c : o.patient_reference)
+    if (static_cast<unsigned char>(c) <= 0x20 || c == 0x7F)
+      fail(kWhere, "patient reference \"" + o.patient_reference +
+                       "\" has a space or control character (expected e.g. Patient/123)");
+  bool id_ok = o.bundle_id.size() <= 64;
+  for (const char c : o.bundle_id)
+    id_ok = id_ok && (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '.');
+  if (!id_ok) fail(kWhere, "bundle id \"" + o.bundle_id + "\" is not 1–64 of A–Z a–z 0–9 - .");
+}
+
 std::string fhir_bundle_json(const ReportContext& c, const BreathSummary& b,
                              const FhirOptions& options) {
-  check_options(options);
+  check_fhir_options(options);
   std::string version = fhir_string(options.software_version);
   if (version.empty()) version = BREATHCAM_VERSION;
 

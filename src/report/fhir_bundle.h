@@ -37,6 +37,10 @@ struct FhirOptions {
   std::string software_version;
 };
 
+/// Throws Error naming the option when one is malformed: what
+/// fhir_bundle_json checks first, for commands to check before long work.
+void check_fhir_options(const FhirOptions& options);
+
 /// The Bundle (type "collection") as JSON text. Throws Error naming the
 /// option when an option is malformed, or when context.duration_s is
 /// negative, not finite or over 10⁹ s while start_utc is given.

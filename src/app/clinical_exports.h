@@ -1,0 +1,27 @@
+#pragma once
+// The report in clinical formats beside report.json, for `process` and
+// `analyse`: --fhir FILE (a FHIR R4 Bundle, docs/fhir.md).
+#include <CLI/CLI.hpp>
+
+#include <string>
+#include <vector>
+
+#include "breath/breath_analysis.h"
+#include "report/report_json.h"
+
+namespace breathcam::app {
+
+struct ExportFlags {
+  std::string fhir;          ///< --fhir FILE; empty: none
+  std::string fhir_patient;  ///< --fhir-patient REF (Observation.subject)
+  std::string fhir_start;    ///< --fhir-start UTC (the curve's first sample)
+};
+
+void add_export_flags(CLI::App* cmd, ExportFlags& flags);
+/// Throws Error on a malformed flag: called before the long work.
+void check_export_flags(const ExportFlags& flags);
+/// Writes every file the flags ask for; prints what it wrote.
+void write_exports(const ExportFlags& flags, const ReportContext& context,
+                   const BreathSummary& breaths);
+
+}  // namespace breathcam::app

@@ -130,7 +130,7 @@ Refined refine_window(const std::vector<VolumeSample>& curve, double ta, double 
   scan(lo, hi, 1);
   if (best_x < 0) return {};
   scan(std::max(lo, best_x - 1), std::min(hi, best_x + 1), 0.1);
-  fit(best_x);
+  const double residual_sd = std::sqrt(fit(best_x) / std::max(1, m - 6));
   double x = best_x, v = p[0];
   // An arm's vertex (slope b, curvature c at the knot) inside (from, to) of the knot.
   auto vertex = [&](double b, double c, double from, double to) {
@@ -140,6 +140,14 @@ Refined refine_window(const std::vector<VolumeSample>& curve, double ta, double 
   if (sign * p[3] > 0 && sign * p[4] < 0)
     vertex(p[3], p[4], 0, xs[m - 1] - best_x);
   else if (peak && !(p[1] > 0) && p[2] < 0)
+    vertex(p[1], p[2], -best_x, 0);
+  else if (!peak && p[1] > 0 && p[2] > 0 && p[1] / (2 * p[2]) > 2 &&
+           p[1] * p[1] / (4 * p[2]) > 2 * residual_sd)
+    // A rounded trough whose knot fell in the rise (on a smooth, sinusoidal
+    // breath any knot there fits): the left arm bottoms out over two samples
+    // before the knot, deeper than the noise, so the rise began at its
+    // vertex. (On a flat expiratory tail such a dip is the noise's, and the
+    // knot stays.)
     vertex(p[1], p[2], -best_x, 0);
   return {ta + x * dt, v, true};
 }

@@ -61,7 +61,9 @@ TEST(BreathMonitor, StreamedBreathsMatchTheWholeCurve) {
     double live_mean = 0;
     for (size_t k = 0; k < live.size(); ++k) {
       EXPECT_NEAR(live[k].breath.t_peak_s, whole.breaths[k].t_peak_s, 0.03);
-      EXPECT_NEAR(live[k].breath.vt_ml, whole.breaths[k].vt_ml, 0.005 * vt + 1.5);
+      // Within the noise (σ 2.2 mL a sample): a window a sample longer can
+      // move a local fit's knot from the corner into the rise.
+      EXPECT_NEAR(live[k].breath.vt_ml, whole.breaths[k].vt_ml, 0.005 * vt + 2.5);
       live_mean += live[k].breath.vt_ml / live.size();
     }
     ASSERT_TRUE(whole.vt_ml);

@@ -95,6 +95,27 @@ TEST(BreathAnalysis, VentilatorCurvesWithNoiseFindEveryBreath) {
 
 // Cameras stamp frames with jitter. Interpolating onto a uniform grid before
 // fitting cut the corners by 0.5 % of Vt; the fits use the recorded samples.
+// A sinusoidal volume curve (a phantom driven by a crank, a belt): rounded
+// troughs and peaks, which the local fits must find at their vertices. Its
+// expiration is no exponential, so the whole-breath fit is not what this
+// checks (docs/breath.md, "A limit found on 2026-12-20").
+TEST(BreathAnalysis, SinusoidalCurveGivesItsAmplitudeAndHalfPeriods) {
+  for (double period : {2.0, 3.0, 5.0}) {
+    std::vector<VolumeSample> c;
+    for (int i = 0; i < 1800; ++i) {
+      const double t = i / 30.0;
+      c.push_back({t, 1000 + 250 * (1 - std::cos(2 * M_PI * t / period))});
+    }
+    BreathOptions o;
+    o.fit.enabled = false;
+    const BreathSummary r = analyse_breaths(c, o);
+    ASSERT_TRUE(r.vt_ml && r.it_s && r.rr_bpm) << period;
+    EXPECT_NEAR(*r.vt_ml, 500, 5) << period;  // was 416–423 with every trough late
+    EXPECT_NEAR(*r.it_s, period / 2, 0.02 * period) << period;
+    EXPECT_NEAR(*r.rr_bpm, 60 / period, 0.01) << period;
+  }
+}
+
 TEST(BreathAnalysis, JitteredTimestampsKeepVtAndIt) {
   const auto c = ventilator(500, 20, 0.9, 0.4, 0.37);
   std::mt19937 rng(5);

@@ -23,6 +23,8 @@ packages=(
   libzmq3-dev cppzmq-dev
   # SHA-1 for the FHIR export's name-based UUIDs (report/): OpenSSL's libcrypto.
   libssl-dev
+  # The EDF+ export (report/edf_export.h) writes with EDFlib.
+  libedf-dev
   chromium
 )
 

@@ -1,0 +1,337 @@
+#include "report/edf_export.h"
+
+#include <edflib.h>
+
+#include <unistd.h>
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <mutex>
+
+#include "io/error.h"
+
+namespace breathcam {
+
+namespace {
+
+constexpr double kTicksPerS = 1e4;  // EDFlib writes onsets and durations in 100 µs
+constexpr int kDigitalMin = -32768, kDigitalMax = 32767;
+constexpr int kMaxAnnotationBytes = 40;  // EDFlib 1.23 cuts longer texts
+constexpr int kMaxAnnotationSignals = 64;
+constexpr const char* kEquipment = "breathcam";
+
+std::string fmt(double v) {
+  char s[32];
+  std::snprintf(s, sizeof s, "%.6g", v);
+  return s;
+}
+
+long long ticks(double s) {
+  return std::llround(s * kTicksPerS);
+}
+
+// Days since 1970-01-01 of a proleptic Gregorian date, and back (H. Hinnant's algorithms).
+long long days_from_civil(long long y, int m, int d) {
+  y -= m <= 2;
+  const long long era = (y >= 0 ? y : y - 399) / 400;
+  const long long yoe = y - era * 400;
+  const long long doy = (153 * (m + (m > 2 ? -3 : 9)) + 2) / 5 + d - 1;
+  const long long doe = yoe * 365 + yoe / 4 - yoe / 100 + doy;
+  return era * 146097 + doe - 719468;
+}
+
+void civil_from_days(long long z, int& y, int& m, int& d) {
+  z += 719468;
+  const long long era = (z >= 0 ? z : z - 146096) / 146097;
+  const long long doe = z - era * 146097;
+  const long long yoe = (doe - doe / 1460 + doe / 36524 - doe / 146096) / 365;
+  const long long doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+  const long long mp = (5 * doy + 2) / 153;
+  d = static_cast<int>(doy - (153 * mp + 2) / 5 + 1);
+  m = static_cast<int>(mp < 10 ? mp + 3 : mp - 9);
+  y = static_cast<int>(yoe + era * 400 + (m <= 2));
+}
+
+const long long kDays1985 = days_from_civil(1985, 1, 1);
+
+// "YYYY-MM-DDThh:mm:ss[.fff][Z]" → 100 µs ticks since 1985-01-01T00:00:00.
+long long parse_start_time(const std::string& where, const std::string& s) {
+  const auto bad = [&](const std::string& why) {
+    fail(where, "EdfOptions::start_time_utc \"" + s + "\": " + why);
+  };
+  int y, mo, d, h, mi, sec, used = 0;
+  if (std::sscanf(s.c_str(), "%4d-%2d-%2dT%2d:%2d:%2d%n", &y, &mo, &d, &h, &mi, &sec, &used) != 6 ||
+      used != 19)
+    bad("expected YYYY-MM-DDThh:mm:ss (UTC)");
+  long long frac_ticks = 0;
+  size_t i = 19;
+  if (i < s.size() && s[i] == '.') {
+    double scale = kTicksPerS / 10, frac = 0;
+    for (++i; i < s.size() && s[i] >= '0' && s[i] <= '9'; ++i, scale /= 10)
+      frac += (s[i] - '0') * scale;
+    frac_ticks = std::llround(frac);
+  }
+  if (i < s.size() && s[i] == 'Z') ++i;
+  if (i != s.size()) bad("unexpected \"" + s.substr(i) + "\" after the seconds");
+  int cy, cm, cd;
+  civil_from_days(days_from_civil(y, mo, d), cy, cm, cd);
+  if (mo < 1 || mo > 12 || cy != y || cm != mo || cd != d || h > 23 || mi > 59 || sec > 59)
+    bad("no such date or time");
+  if (y < 1985 || y > 2084) bad("EDF dates run from 1985 to 2084");
+  const long long days = days_from_civil(y, mo, d) - kDays1985;
+  return ((days * 24 + h) * 60 + mi) * 60 * static_cast<long long>(kTicksPerS) +
+         sec * static_cast<long long>(kTicksPerS) + frac_ticks;
+}
+
+void check_header_text(const std::string& where, const std::string& value, const char* field) {
+  for (unsigned char c : value)
+    if (c < 32 || c > 126)
+      fail(where, std::string("EdfOptions::") + field +
+                      ": EDF header text must be printable ASCII (\"" + value + "\")");
+}
+
+// The number nearest v, at or beyond it (up: ≥ v; else ≤ v), that an 8-character
+// EDF header field holds exactly, with as many decimals as fit. NaN if none does.
+double header_number(double v, bool up) {
+  for (int decimals = 7; decimals >= 0; --decimals) {
+    const double scale = std::pow(10.0, decimals);
+    const double r = (up ? std::ceil(v * scale - 1e-6) : std::floor(v * scale + 1e-6)) / scale;
+    char s[64];
+    std::snprintf(s, sizeof s, "%.*f", decimals, r);
+    if (std::strlen(s) <= 8) {
+      const double parsed = std::strtod(s, nullptr);
+      if (up ? parsed >= v : parsed <= v) return parsed;
+    }
+  }
+  return std::nan("");
+}
+
+void check_annotation(const std::string& where, const EdfAnnotation& a, double t_first,
+                      double t_end) {
+  const std::string what = "annotation \"" + a.text + "\" at " + fmt(a.t_s) + " s";
+  if (a.text.empty()) fail(where, "annotation at " + fmt(a.t_s) + " s: empty text");
+  if (a.text.size() > static_cast<size_t>(kMaxAnnotationBytes))
+    fail(where, what + ": text is " + std::to_string(a.text.size()) + " bytes; EDFlib keeps " +
+                    std::to_string(kMaxAnnotationBytes));
+  for (unsigned char c : a.text)
+    if (c < 32 || c == 127) fail(where, what + ": text has a control character");
+  if (!std::isfinite(a.t_s) || a.t_s < t_first - 1e-9 || a.t_s > t_end + 1e-9)
+    fail(where, what + " is outside the file (" + fmt(t_first) + "…" + fmt(t_end) + " s)");
+  if (a.duration_s && !(std::isfinite(*a.duration_s) && *a.duration_s >= 0))
+    fail(where, what + ": duration " + fmt(*a.duration_s) + " s is not ≥ 0");
+}
+
+EdfContents plan(const std::string& where, const std::vector<VolumeSample>& curve,
+                 const BreathSummary& breaths, const std::vector<EdfAnnotation>& extra,
+                 const EdfOptions& o) {
+  if (curve.size() < 2)
+    fail(where, curve.empty() ? "the curve is empty; EDF+ needs at least 2 samples"
+                              : "the curve has 1 sample; EDF+ needs at least 2");
+  std::vector<double> intervals;
+  for (size_t i = 0; i < curve.size(); ++i) {
+    const VolumeSample& s = curve[i];
+    if (!std::isfinite(s.t_s) || !std::isfinite(s.volume_ml))
+      fail(where, "curve sample " + std::to_string(i) + " is not finite");
+    if (i > 0) {
+      if (!(s.t_s > curve[i - 1].t_s))
+        fail(where, "curve t_s not strictly increasing at sample " + std::to_string(i) + " (" +
+                        fmt(s.t_s) + " s)");
+      intervals.push_back(s.t_s - curve[i - 1].t_s);
+    }
+  }
+  std::vector<double> sorted = intervals;
+  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+  const double median_dt = sorted[sorted.size() / 2];
+
+  EdfContents c;
+  const double R = o.data_record_s;
+  if (!(R >= 0.001 && R <= 60) || std::abs(R * 1e5 - std::round(R * 1e5)) > 1e-6)
+    fail(where, "EdfOptions::data_record_s " + fmt(R) + " must be 0.001–60 s, a multiple of 10 µs");
+  c.data_record_s = std::round(R * 1e5) / 1e5;
+  if (o.sample_rate_hz > 0) {
+    const double n = o.sample_rate_hz * c.data_record_s;
+    if (std::abs(n - std::round(n)) > 1e-6 * std::max(1.0, n) || std::round(n) < 1)
+      fail(where, "EdfOptions::sample_rate_hz " + fmt(o.sample_rate_hz) + " × data_record_s " +
+                      fmt(c.data_record_s) + " s is not a whole number of samples");
+    c.samples_per_record = static_cast<int>(std::round(n));
+  } else if (o.sample_rate_hz == 0) {
+    c.samples_per_record =
+        static_cast<int>(std::max(1.0, std::round(std::min(1e7, c.data_record_s / median_dt))));
+  } else {
+    fail(where, "EdfOptions::sample_rate_hz " + fmt(o.sample_rate_hz) + " is negative");
+  }
+  c.sample_rate_hz = c.samples_per_record / c.data_record_s;
+
+  const double t_first = curve.front().t_s, t_last = curve.back().t_s;
+  const long long t0_ticks = static_cast<long long>(std::ceil(t_first * kTicksPerS - 1e-6));
+  c.t0_s = static_cast<double>(t0_ticks) / kTicksPerS;
+  if (c.t0_s > t_last) fail(where, "the curve spans less than 100 µs");
+  const double covered = std::floor((t_last - c.t0_s) * c.sample_rate_hz + 1e-9) + 1;
+  if (covered > 1e8)
+    fail(where, "the curve would be " + fmt(covered) + " EDF samples; at most 1e8 are written");
+  c.curve_samples = static_cast<size_t>(covered);
+  c.records = static_cast<long long>((c.curve_samples + c.samples_per_record - 1) /
+                                     static_cast<size_t>(c.samples_per_record));
+  c.volume_ml.resize(static_cast<size_t>(c.records) * static_cast<size_t>(c.samples_per_record));
+  size_t j = 0;
+  for (size_t k = 0; k < c.volume_ml.size(); ++k) {
+    if (k >= c.curve_samples) {
+      c.volume_ml[k] = curve.back().volume_ml;
+      continue;
+    }
+    const double t = c.t0_s + static_cast<double>(k) / c.sample_rate_hz;
+    while (j + 2 < curve.size() && curve[j + 1].t_s <= t) ++j;
+    const VolumeSample &a = curve[j], &b = curve[j + 1];
+    const double f = std::clamp((t - a.t_s) / (b.t_s - a.t_s), 0.0, 1.0);
+    c.volume_ml[k] = a.volume_ml + f * (b.volume_ml - a.volume_ml);
+  }
+
+  const auto [lo_it, hi_it] = std::minmax_element(c.volume_ml.begin(), c.volume_ml.end());
+  const double lo = *lo_it, hi = *hi_it;
+  const double margin = hi > lo ? 0.01 * (hi - lo) : 1.0;
+  c.physical_min_ml = header_number(lo - margin, false);
+  c.physical_max_ml = header_number(hi + margin, true);
+  if (!std::isfinite(c.physical_min_ml) || !std::isfinite(c.physical_max_ml))
+    fail(where, "the curve's volumes " + fmt(lo) + "…" + fmt(hi) +
+                    " mL do not fit EDF's 8-character header fields");
+  c.step_ml = (c.physical_max_ml - c.physical_min_ml) / (kDigitalMax - kDigitalMin);
+
+  for (const BreathEvent& e : breaths.breaths) {
+    c.annotations.push_back({e.t_start_s, e.t_peak_s - e.t_start_s, kEdfInspiration});
+    c.annotations.push_back({e.t_peak_s, e.t_end_s - e.t_peak_s, kEdfExpiration});
+  }
+  for (double t : breaths.artefacts_s)
+    c.annotations.push_back({t, std::nullopt, kEdfMotionArtefact});
+  const double min_gap = std::max(o.min_gap_s, 2.5 * median_dt);
+  for (size_t i = 0; i < intervals.size(); ++i)
+    if (intervals[i] > min_gap) c.annotations.push_back({curve[i].t_s, intervals[i], kEdfNoData});
+  const double t_end = c.t0_s + static_cast<double>(c.records) * c.data_record_s;
+  if (c.volume_ml.size() > c.curve_samples)
+    c.annotations.push_back({t_last, t_end - t_last, kEdfNoData});
+  c.annotations.insert(c.annotations.end(), extra.begin(), extra.end());
+  for (const EdfAnnotation& a : c.annotations) check_annotation(where, a, t_first, t_end);
+  std::stable_sort(c.annotations.begin(), c.annotations.end(),
+                   [](const EdfAnnotation& a, const EdfAnnotation& b) { return a.t_s < b.t_s; });
+  // EDFlib stores as many annotations a data record as the file has annotation signals.
+  if (static_cast<long long>(c.annotations.size()) > kMaxAnnotationSignals * c.records)
+    fail(where, std::to_string(c.annotations.size()) + " annotations are too many for " +
+                    std::to_string(c.records) + " data record(s): EDFlib stores at most " +
+                    std::to_string(kMaxAnnotationSignals) + " a record");
+
+  check_header_text(where, o.patient_code, "patient_code");
+  check_header_text(where, o.patient_name, "patient_name");
+  check_header_text(where, o.recording, "recording");
+  if (!o.start_time_utc.empty()) parse_start_time(where, o.start_time_utc);
+  return c;
+}
+
+const char* edflib_error(int code) {
+  switch (code) {
+    case EDFLIB_MALLOC_ERROR:
+      return "out of memory";
+    case EDFLIB_NO_SUCH_FILE_OR_DIRECTORY:
+      return "cannot create the file";
+    case EDFLIB_MAXFILES_REACHED:
+      return "EDFlib has too many files open";
+    case EDFLIB_FILE_ALREADY_OPENED:
+      return "the file is already open in EDFlib";
+    default:
+      return "EDFlib error";
+  }
+}
+
+std::mutex edflib_mutex;  // EDFlib's table of open files is not thread-safe
+
+}  // namespace
+
+EdfContents plan_edf_plus(const std::vector<VolumeSample>& curve, const BreathSummary& breaths,
+                          const std::vector<EdfAnnotation>& extra, const EdfOptions& options) {
+  return plan("EDF+ export", curve, breaths, extra, options);
+}
+
+EdfContents write_edf_plus(const std::string& path, const std::vector<VolumeSample>& curve,
+                           const BreathSummary& breaths, const std::vector<EdfAnnotation>& extra,
+                           const EdfOptions& o) {
+  const EdfContents c = plan(path, curve, breaths, extra, o);
+  const long long start = o.start_time_utc.empty() ? 0 : parse_start_time(path, o.start_time_utc);
+  const long long file_start = start + std::llround(c.t0_s * kTicksPerS);
+  const long long per_day = 86400LL * static_cast<long long>(kTicksPerS);
+  const long long file_days = file_start >= 0 ? file_start / per_day : -1;
+  int y = 0, mo = 0, d = 0;
+  civil_from_days(kDays1985 + file_days, y, mo, d);
+  if (file_start < 0 || y > 2084)
+    fail(path,
+         "the file would start in " + std::to_string(y) + "; EDF dates run from 1985 to 2084");
+  const long long in_day = file_start - file_days * per_day;
+  const long long day_s = in_day / static_cast<long long>(kTicksPerS);
+  const int sub_ticks = static_cast<int>(in_day % static_cast<long long>(kTicksPerS));
+
+  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  std::lock_guard<std::mutex> lock(edflib_mutex);
+  errno = 0;
+  const int h = edfopen_file_writeonly(tmp.c_str(), EDFLIB_FILETYPE_EDFPLUS, 1);
+  if (h < 0)
+    fail(path, std::string("cannot write: ") + (errno ? std::strerror(errno) : edflib_error(h)));
+  bool open = true;
+  const auto abandon = [&](const std::string& what) {
+    if (open) edfclose_file(h);
+    std::remove(tmp.c_str());
+    fail(path, what);
+  };
+  const auto check = [&](int rc, const char* what) {
+    if (rc != 0) abandon(std::string("EDFlib refused the ") + what);
+  };
+  const int annotation_signals = static_cast<int>(std::max<long long>(
+      1, (static_cast<long long>(c.annotations.size()) + c.records - 1) / c.records));
+  check(edf_set_number_of_annotation_signals(h, annotation_signals), "annotation signal count");
+  check(edf_set_datarecord_duration(h, static_cast<int>(std::llround(c.data_record_s * 1e5))),
+        "data record duration");
+  check(edf_set_samplefrequency(h, 0, c.samples_per_record), "samples per record");
+  // EDFlib prints header numbers cut (not rounded) to 8 characters: nudged
+  // away from zero, the printed text is the exact decimal planned.
+  check(edf_set_physical_minimum(h, 0, c.physical_min_ml * (1 + 1e-11)), "physical minimum");
+  check(edf_set_physical_maximum(h, 0, c.physical_max_ml * (1 + 1e-11)), "physical maximum");
+  check(edf_set_digital_minimum(h, 0, kDigitalMin), "digital minimum");
+  check(edf_set_digital_maximum(h, 0, kDigitalMax), "digital maximum");
+  check(edf_set_label(h, 0, "Volume"), "label");
+  check(edf_set_physical_dimension(h, 0, "mL"), "physical dimension");
+  check(edf_set_transducer(h, 0, "depth cameras"), "transducer");
+  check(edf_set_startdatetime(h, y, mo, d, static_cast<int>(day_s / 3600),
+                              static_cast<int>(day_s / 60 % 60), static_cast<int>(day_s % 60)),
+        "start date and time");
+  check(edf_set_subsecond_starttime(h, sub_ticks * 1000), "start time's fraction");
+  if (!o.patient_code.empty())
+    check(edf_set_patientcode(h, o.patient_code.c_str()), "patient code");
+  if (!o.patient_name.empty())
+    check(edf_set_patientname(h, o.patient_name.c_str()), "patient name");
+  check(edf_set_equipment(h, kEquipment), "equipment");
+  if (!o.recording.empty())
+    check(edf_set_recording_additional(h, o.recording.c_str()), "recording text");
+
+  std::vector<short> record(static_cast<size_t>(c.samples_per_record));
+  for (long long r = 0; r < c.records; ++r) {
+    for (size_t i = 0; i < record.size(); ++i) {
+      const double v = c.volume_ml[static_cast<size_t>(r) * record.size() + i];
+      const long k = std::lround((v - c.physical_min_ml) / c.step_ml);
+      record[i] = static_cast<short>(std::clamp<long>(k + kDigitalMin, kDigitalMin, kDigitalMax));
+    }
+    if (edfwrite_digital_short_samples(h, record.data()) != 0) abandon("write failed (disk full?)");
+  }
+  for (const EdfAnnotation& a : c.annotations) {
+    const long long onset = std::max(0LL, ticks(a.t_s - c.t0_s));
+    const long long duration = a.duration_s ? ticks(*a.duration_s) : -1;
+    if (edfwrite_annotation_utf8(h, onset, duration, a.text.c_str()) != 0)
+      abandon("EDFlib refused annotation \"" + a.text + "\"");
+  }
+  open = false;
+  if (edfclose_file(h) != 0) abandon("write failed while closing (disk full?)");
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) abandon("cannot rename temporary file into place: " + ec.message());
+  return c;
+}
+
+}  // namespace breathcam

@@ -1,0 +1,116 @@
+#pragma once
+/// EDF+ export (issue 16): a volume-time curve and its breaths as one EDF+
+/// file (edfplus.info) that EDFbrowser, MNE-Python and sleep/EEG software open.
+/// Written with Debian's EDFlib; docs/exports.md says what the file holds.
+///
+/// The file holds one signal, "Volume" in mL, on a uniform grid (EDF needs a
+/// fixed rate; camera frames jitter and drop), 16-bit, and EDF+ annotations:
+///   "Inspiration"     at each breath's t_start_s, lasting until t_peak_s;
+///   "Expiration"      at each breath's t_peak_s, lasting until t_end_s;
+///   "Motion artefact" at each BreathSummary::artefacts_s (an instant);
+///   "No data"         over each gap between curve samples (the signal bridges
+///                     it with a straight line) and over the padding after the
+///                     curve's last sample that fills the last data record;
+///   then the caller's own (alarms, notes).
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "breath/breath_analysis.h"
+#include "io/types.h"
+
+namespace breathcam {
+
+/// The annotation texts write_edf_plus gives the breaths, artefacts and gaps.
+inline constexpr const char* kEdfInspiration = "Inspiration";
+inline constexpr const char* kEdfExpiration = "Expiration";
+inline constexpr const char* kEdfMotionArtefact = "Motion artefact";
+inline constexpr const char* kEdfNoData = "No data";
+
+struct EdfOptions {
+  /// EDF+ patient identification subfields (code, name; sex and birthdate are
+  /// always "X", unknown). Empty: "X". Anonymous by default. Printable ASCII;
+  /// EDF+ turns spaces into '_'.
+  std::string patient_code;
+  std::string patient_name;
+  /// Free text at the end of the EDF+ recording identification, e.g. the
+  /// session path. Printable ASCII; the field is 80 characters, of which
+  /// "Startdate dd-MMM-yyyy X X breathcam " takes 36: longer text is cut.
+  std::string recording;
+  /// UTC wall-clock time at the curve's t_s = 0, "YYYY-MM-DDThh:mm:ss" with
+  /// optional fraction and "Z", years 1985–2084. Empty (the default): unknown,
+  /// taken as 1985-01-01T00:00:00, EDF's clipping date, the convention for an
+  /// unknown or anonymised date; a viewer's clock time then reads the curve's
+  /// own t_s. The file starts at this time + the first EDF sample's t_s.
+  std::string start_time_utc;
+  /// Duration of one EDF data record, s: 0.001–60, a multiple of 10 µs.
+  double data_record_s = 1;
+  /// The EDF signal's sample rate, Hz; × data_record_s must be a whole number.
+  /// 0 (the default): the curve's median sample rate (1 / median interval),
+  /// rounded to the nearest whole number of samples per data record (with
+  /// 1 s records, to whole Hz: 30 fps → 30 Hz, 29.97 → 30, 6.2 → 6), at least
+  /// one. Linear interpolation at about the native rate neither invents nor
+  /// loses detail a breath (< 2 Hz) has.
+  double sample_rate_hz = 0;
+  /// An interval between curve samples is a gap ("No data") when it exceeds
+  /// both this and 2.5 median intervals (a dropped frame or two is not).
+  double min_gap_s = 0.25;
+};
+
+/// An annotation of the caller's (an alarm, a note), on the curve's clock.
+struct EdfAnnotation {
+  double t_s = 0;                    ///< onset, on the VolumeSample::t_s clock
+  std::optional<double> duration_s;  ///< none: an instant
+  /// UTF-8, 1–40 bytes (EDFlib's limit), no control characters.
+  std::string text;
+};
+
+/// What the file holds, on the curve's clock; write_edf_plus returns it.
+struct EdfContents {
+  /// Sample k of the signal is at t0_s + k / sample_rate_hz. t0_s is the
+  /// curve's first sample time rounded up to 100 µs (EDFlib's time
+  /// resolution), so that no sample is extrapolated.
+  double t0_s = 0;
+  double sample_rate_hz = 0;
+  int samples_per_record = 0;
+  long long records = 0;
+  double data_record_s = 0;
+  /// The signal, mL: records × samples_per_record values linearly
+  /// interpolated from the curve; those after its last sample (padding to a
+  /// whole record) hold its last value.
+  std::vector<double> volume_ml;
+  /// How many of volume_ml are the curve's (the rest is padding).
+  size_t curve_samples = 0;
+  /// The EDF physical range, mL, of the digital range −32768…32767: the
+  /// signal's range widened by 1 % a side (±1 mL for a flat curve), rounded
+  /// outward to numbers that EDF's 8-character header fields hold exactly.
+  double physical_min_ml = 0, physical_max_ml = 0;
+  /// mL per digital step: (max − min) / 65535. Each sample is stored rounded
+  /// to the nearest step (at most half a step off).
+  double step_ml = 0;
+  /// Every annotation in the file, in onset order (ties: the analysis's, the
+  /// gaps', then the caller's, each in their order).
+  std::vector<EdfAnnotation> annotations;
+};
+
+/// Checks the inputs and works out the file's contents (no file is written).
+/// curve: ≥ 2 samples, t_s strictly increasing, all finite; each sample's
+/// value at t_s (VolumeSample::taps are not used). Every annotation's onset
+/// must lie on the file (from the curve's first sample to the file's end);
+/// a duration may run past it. Throws Error("EDF+ export: <what>") on bad input.
+EdfContents plan_edf_plus(const std::vector<VolumeSample>& curve, const BreathSummary& breaths,
+                          const std::vector<EdfAnnotation>& extra = {},
+                          const EdfOptions& options = {});
+
+/// Writes plan_edf_plus's contents to `path` as EDF+ (continuous, "EDF+C"),
+/// atomically (a temporary file beside it, renamed over it), and returns
+/// them. Onsets and durations are stored to EDFlib's 100 µs. Throws Error
+/// naming the path, on bad input as plan_edf_plus ("out.edf: the curve has
+/// 1 sample; …") and on failure ("out.edf: cannot write: Permission denied").
+/// Safe to call from several threads (EDFlib's file table is guarded).
+EdfContents write_edf_plus(const std::string& path, const std::vector<VolumeSample>& curve,
+                           const BreathSummary& breaths,
+                           const std::vector<EdfAnnotation>& extra = {},
+                           const EdfOptions& options = {});
+
+}  // namespace breathcam

@@ -60,8 +60,8 @@ breathcam_test(breath_tests
   LIBS breathcam::breath breathcam::sim)
 
 breathcam_test(report_tests
-  SOURCES report/report_test.cpp report/fhir_bundle_test.cpp
-  LIBS breathcam::report nlohmann_json::nlohmann_json)
+  SOURCES report/report_test.cpp report/fhir_bundle_test.cpp report/edf_export_test.cpp
+  LIBS breathcam::report nlohmann_json::nlohmann_json EDFlib::EDFlib)
 
 # The dashboard in Debian's headless Chromium (scripts/test.sh installs
 # chromium and playwright-core). Not in the sanitizer build: it tests the

@@ -23,8 +23,9 @@ packages=(
   libzmq3-dev cppzmq-dev
   # SHA-1 for the FHIR export's name-based UUIDs (report/): OpenSSL's libcrypto.
   libssl-dev
-  # The EDF+ export (report/edf_export.h) writes with EDFlib.
-  libedf-dev
+  # The EDF+ export (report/edf_export.h) writes with EDFlib; its test reads the
+  # file back with EDFlib and with MNE-Python's independent reader.
+  libedf-dev python3-mne
   chromium
 )
 

@@ -62,6 +62,21 @@ breathcam_test(breath_tests
 breathcam_test(report_tests
   SOURCES report/report_test.cpp report/fhir_bundle_test.cpp report/edf_export_test.cpp
   LIBS breathcam::report nlohmann_json::nlohmann_json EDFlib::EDFlib)
+# The EDF+ export read by a second, independent reader: MNE-Python (Debian's
+# python3-mne, which lives in Debian's own interpreter, not in any other
+# python3 on the PATH). Skipped when mne is missing.
+add_executable(write_edf_sample report/write_edf_sample.cpp)
+target_include_directories(write_edf_sample PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(write_edf_sample PRIVATE breathcam::report nlohmann_json::nlohmann_json)
+find_program(DEBIAN_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(DEBIAN_PYTHON3)
+  add_test(NAME report.edf_mne
+           COMMAND ${DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/report/edf_mne_check.py
+                   $<TARGET_FILE:write_edf_sample> ${CMAKE_BINARY_DIR}/test-tmp/edf_mne)
+  set_tests_properties(report.edf_mne PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
+else()
+  message(WARNING "report.edf_mne test not added: needs /usr/bin/python3 with python3-mne")
+endif()
 
 # The dashboard in Debian's headless Chromium (scripts/test.sh installs
 # chromium and playwright-core). Not in the sanitizer build: it tests the

@@ -34,8 +34,7 @@ struct EdfOptions {
   std::string patient_code;
   std::string patient_name;
   /// Free text at the end of the EDF+ recording identification, e.g. the
-  /// session path. Printable ASCII; the field is 80 characters, of which
-  /// "Startdate dd-MMM-yyyy X X breathcam " takes 36: longer text is cut.
+  /// session path. Printable ASCII; EDFlib keeps the first 30 characters.
   std::string recording;
   /// UTC wall-clock time at the curve's t_s = 0, "YYYY-MM-DDThh:mm:ss" with
   /// optional fraction and "Z", years 1985–2084. Empty (the default): unknown,

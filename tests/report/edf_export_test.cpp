@@ -241,6 +241,16 @@ TEST(EdfExport, FlatCurveAndHeaderNumbersRoundTrip) {
   }
 }
 
+TEST(EdfExport, RecordingTextKeepsItsFirst30Characters) {
+  test::TempDir dir;
+  EdfOptions o;
+  o.recording = "sessions/2026-12-20/infant-07/exp03";  // 35 characters
+  write_edf_plus(dir / "r.edf", {{0, 1}, {1, 2}}, {}, {}, o);
+  EXPECT_EQ(
+      header_field(dir / "r.edf", 88, 80),
+      "Startdate 01-JAN-1985 X X breathcam sessions/2026-12-20/infant-07/" + std::string(14, ' '));
+}
+
 TEST(EdfExport, UnknownStartTimeKeepsTheCurvesClock) {
   test::TempDir dir;
   std::vector<VolumeSample> curve;

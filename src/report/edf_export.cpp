@@ -12,6 +12,7 @@
 #include <mutex>
 
 #include "io/error.h"
+#include "report/detail/utc_time.h"
 
 namespace breathcam {
 
@@ -33,16 +34,7 @@ long long ticks(double s) {
   return std::llround(s * kTicksPerS);
 }
 
-// Days since 1970-01-01 of a proleptic Gregorian date, and back (H. Hinnant's algorithms).
-long long days_from_civil(long long y, int m, int d) {
-  y -= m <= 2;
-  const long long era = (y >= 0 ? y : y - 399) / 400;
-  const long long yoe = y - era * 400;
-  const long long doy = (153 * (m + (m > 2 ? -3 : 9)) + 2) / 5 + d - 1;
-  const long long doe = yoe * 365 + yoe / 4 - yoe / 100 + doy;
-  return era * 146097 + doe - 719468;
-}
-
+// The proleptic Gregorian date of a day count since 1970-01-01 (H. Hinnant's civil_from_days).
 void civil_from_days(long long z, int& y, int& m, int& d) {
   z += 719468;
   const long long era = (z >= 0 ? z : z - 146096) / 146097;
@@ -55,35 +47,35 @@ void civil_from_days(long long z, int& y, int& m, int& d) {
   y = static_cast<int>(yoe + era * 400 + (m <= 2));
 }
 
-const long long kDays1985 = days_from_civil(1985, 1, 1);
+// Time in 100 µs ticks since EDF's clipping date, 1985-01-01T00:00:00Z.
+constexpr long long kDays1970To1985 = 15 * 365 + 4;
+constexpr long long kTicksPerDay = 86400LL * 10000;
+constexpr long long kUsPerTick = 100;
 
-// "YYYY-MM-DDThh:mm:ss[.fff][Z]" → 100 µs ticks since 1985-01-01T00:00:00.
-long long parse_start_time(const std::string& where, const std::string& s) {
-  const auto bad = [&](const std::string& why) {
-    fail(where, "EdfOptions::start_time_utc \"" + s + "\": " + why);
-  };
-  int y, mo, d, h, mi, sec, used = 0;
-  if (std::sscanf(s.c_str(), "%4d-%2d-%2dT%2d:%2d:%2d%n", &y, &mo, &d, &h, &mi, &sec, &used) != 6 ||
-      used != 19)
-    bad("expected YYYY-MM-DDThh:mm:ss (UTC)");
-  long long frac_ticks = 0;
-  size_t i = 19;
-  if (i < s.size() && s[i] == '.') {
-    double scale = kTicksPerS / 10, frac = 0;
-    for (++i; i < s.size() && s[i] >= '0' && s[i] <= '9'; ++i, scale /= 10)
-      frac += (s[i] - '0') * scale;
-    frac_ticks = std::llround(frac);
+// The file's start (its first sample) in ticks since 1985, from the options;
+// checks that EDF can hold its date.
+long long file_start_ticks(const std::string& where, const EdfOptions& o, double t_first,
+                           long long t0_ticks) {
+  long long start = t0_ticks;  // unknown: 1985-01-01T00:00:00 at t_s = 0
+  if (!o.start_utc.empty()) {
+    const std::optional<std::int64_t> us = detail::parse_utc_us(o.start_utc);
+    if (!us)
+      fail(where, "EdfOptions::start_utc \"" + o.start_utc +
+                      "\": not a UTC time YYYY-MM-DDThh:mm:ss[.ffffff]Z");
+    const long long us_since_1985 = *us - kDays1970To1985 * kTicksPerDay * kUsPerTick;
+    // start_utc is the curve's first sample's; the file starts < 100 µs later.
+    start =
+        static_cast<long long>(std::floor(static_cast<double>(us_since_1985) / kUsPerTick + 0.5)) +
+        std::llround(static_cast<double>(t0_ticks) - t_first * kTicksPerS);
   }
-  if (i < s.size() && s[i] == 'Z') ++i;
-  if (i != s.size()) bad("unexpected \"" + s.substr(i) + "\" after the seconds");
-  int cy, cm, cd;
-  civil_from_days(days_from_civil(y, mo, d), cy, cm, cd);
-  if (mo < 1 || mo > 12 || cy != y || cm != mo || cd != d || h > 23 || mi > 59 || sec > 59)
-    bad("no such date or time");
-  if (y < 1985 || y > 2084) bad("EDF dates run from 1985 to 2084");
-  const long long days = days_from_civil(y, mo, d) - kDays1985;
-  return ((days * 24 + h) * 60 + mi) * 60 * static_cast<long long>(kTicksPerS) +
-         sec * static_cast<long long>(kTicksPerS) + frac_ticks;
+  int y = 1984, m = 0, d = 0;
+  if (start >= 0) civil_from_days(kDays1970To1985 + start / kTicksPerDay, y, m, d);
+  if (y < 1985 || y > 2084)
+    fail(where, (o.start_utc.empty() ? std::string("the curve's clock")
+                                     : "EdfOptions::start_utc \"" + o.start_utc + "\"") +
+                    " puts the file's start in " + std::to_string(y) +
+                    "; EDF dates run from 1985 to 2084");
+  return start;
 }
 
 void check_header_text(const std::string& where, const std::string& value, const char* field) {
@@ -224,7 +216,8 @@ EdfContents plan(const std::string& where, const std::vector<VolumeSample>& curv
   check_header_text(where, o.patient_code, "patient_code");
   check_header_text(where, o.patient_name, "patient_name");
   check_header_text(where, o.recording, "recording");
-  if (!o.start_time_utc.empty()) parse_start_time(where, o.start_time_utc);
+  const long long start = file_start_ticks(where, o, t_first, t0_ticks);
+  c.start_utc = detail::format_utc_us((start + kDays1970To1985 * kTicksPerDay) * kUsPerTick);
   return c;
 }
 
@@ -256,18 +249,12 @@ EdfContents write_edf_plus(const std::string& path, const std::vector<VolumeSamp
                            const BreathSummary& breaths, const std::vector<EdfAnnotation>& extra,
                            const EdfOptions& o) {
   const EdfContents c = plan(path, curve, breaths, extra, o);
-  const long long start = o.start_time_utc.empty() ? 0 : parse_start_time(path, o.start_time_utc);
-  const long long file_start = start + std::llround(c.t0_s * kTicksPerS);
-  const long long per_day = 86400LL * static_cast<long long>(kTicksPerS);
-  const long long file_days = file_start >= 0 ? file_start / per_day : -1;
+  const long long file_start =
+      file_start_ticks(path, o, curve.front().t_s, std::llround(c.t0_s * kTicksPerS));
   int y = 0, mo = 0, d = 0;
-  civil_from_days(kDays1985 + file_days, y, mo, d);
-  if (file_start < 0 || y > 2084)
-    fail(path,
-         "the file would start in " + std::to_string(y) + "; EDF dates run from 1985 to 2084");
-  const long long in_day = file_start - file_days * per_day;
-  const long long day_s = in_day / static_cast<long long>(kTicksPerS);
-  const int sub_ticks = static_cast<int>(in_day % static_cast<long long>(kTicksPerS));
+  civil_from_days(kDays1970To1985 + file_start / kTicksPerDay, y, mo, d);
+  const long long day_s = file_start % kTicksPerDay / static_cast<long long>(kTicksPerS);
+  const int sub_ticks = static_cast<int>(file_start % static_cast<long long>(kTicksPerS));
 
   const std::string tmp = path + ".tmp." + std::to_string(::getpid());
   std::lock_guard<std::mutex> lock(edflib_mutex);

@@ -36,12 +36,12 @@ struct EdfOptions {
   /// Free text at the end of the EDF+ recording identification, e.g. the
   /// session path. Printable ASCII; EDFlib keeps the first 30 characters.
   std::string recording;
-  /// UTC wall-clock time at the curve's t_s = 0, "YYYY-MM-DDThh:mm:ss" with
-  /// optional fraction and "Z", years 1985–2084. Empty (the default): unknown,
-  /// taken as 1985-01-01T00:00:00, EDF's clipping date, the convention for an
-  /// unknown or anonymised date; a viewer's clock time then reads the curve's
-  /// own t_s. The file starts at this time + the first EDF sample's t_s.
-  std::string start_time_utc;
+  /// Wall-clock time of the curve's first sample, UTC, as FhirOptions::start_utc
+  /// ("YYYY-MM-DDThh:mm:ss[.ffffff]Z"); EDF holds years 1985–2084, to 100 µs.
+  /// Empty (the default): unknown, and t_s = 0 is taken as 1985-01-01T00:00:00,
+  /// EDF's clipping date, the convention for an unknown or anonymised date; a
+  /// viewer's clock time then reads the curve's own t_s.
+  std::string start_utc;
   /// Duration of one EDF data record, s: 0.001–60, a multiple of 10 µs.
   double data_record_s = 1;
   /// The EDF signal's sample rate, Hz; × data_record_s must be a whole number.
@@ -70,6 +70,9 @@ struct EdfContents {
   /// curve's first sample time rounded up to 100 µs (EDFlib's time
   /// resolution), so that no sample is extrapolated.
   double t0_s = 0;
+  /// Wall-clock time of that first EDF sample, as the header holds it
+  /// (UTC, to 100 µs; 1985-01-01… when EdfOptions::start_utc is empty).
+  std::string start_utc;
   double sample_rate_hz = 0;
   int samples_per_record = 0;
   long long records = 0;

@@ -140,8 +140,10 @@ TEST(EdfExport, SineCurveReadsBackSampleBySample) {
   EXPECT_DOUBLE_EQ(first.t_s, 3);
   EXPECT_DOUBLE_EQ(*first.duration_s, 2);
 
-  // Header text: the start is 10:00:00.25 + t0 (UTC), the patient anonymous but for the code.
-  const long long start_100ns = 2500000 + std::llround(c.t0_s * EDFLIB_TIME_DIMENSION);
+  // Header text: the first curve sample was at 10:00:00.25 (UTC), the first EDF
+  // sample < 100 µs later; the patient anonymous but for the code.
+  const long long start_100ns = 2500000 + 1000 * std::llround((c.t0_s - s.curve.front().t_s) * 1e4);
+  EXPECT_EQ(c.start_utc.rfind("2026-12-20T10:00:00.25", 0), 0u) << c.start_utc;
   EXPECT_EQ(h.startdate_year, 2026);
   EXPECT_EQ(h.startdate_month, 12);
   EXPECT_EQ(h.startdate_day, 20);
@@ -269,6 +271,7 @@ TEST(EdfExport, UnknownStartTimeKeepsTheCurvesClock) {
   EXPECT_EQ(f.notes[0].onset, 45 * EDFLIB_TIME_DIMENSION / 10);
   EXPECT_EQ(std::string(f.notes[1].annotation), kEdfNoData);
   EXPECT_DOUBLE_EQ(c.t0_s, 3725.5);
+  EXPECT_EQ(c.start_utc, "1985-01-01T01:02:05.500Z");
 }
 
 TEST(EdfExport, RefusesBadCurvesWithClearMessages) {
@@ -338,12 +341,23 @@ TEST(EdfExport, RefusesAnnotationsItCannotStore) {
   o.patient_name = "Zoë";
   test::expect_error([&] { plan({}, o); }, {"patient_name: EDF header text must be printable"});
   o = {};
-  o.start_time_utc = "2026-02-30T10:00:00";
-  test::expect_error([&] { plan({}, o); }, {"start_time_utc \"2026-02-30T10:00:00\"", "no such"});
-  o.start_time_utc = "2090-01-01T00:00:00";
-  test::expect_error([&] { plan({}, o); }, {"1985 to 2084"});
-  o.start_time_utc = "2026-01-01 10:00";
-  test::expect_error([&] { plan({}, o); }, {"expected YYYY-MM-DDThh:mm:ss"});
+  o.start_utc = "2026-02-30T10:00:00Z";
+  test::expect_error([&] { plan({}, o); },
+                     {"EdfOptions::start_utc \"2026-02-30T10:00:00Z\": not a UTC time"});
+  o.start_utc = "2026-01-01T10:00:00";  // no zone
+  test::expect_error([&] { plan({}, o); }, {"not a UTC time YYYY-MM-DDThh:mm:ss[.ffffff]Z"});
+  o.start_utc = "2090-01-01T00:00:00Z";
+  test::expect_error([&] { plan({}, o); },
+                     {"puts the file's start in 2090; EDF dates run from 1985 to 2084"});
+  o.start_utc = "1984-12-31T23:59:59.99995Z";  // the file starts 100 µs later: 1985
+  EXPECT_EQ(plan({}, o).start_utc, "1985-01-01T00:00:00Z");
+  o.start_utc = "1984-12-31T23:59:59Z";
+  test::expect_error([&] { plan({}, o); }, {"in 1984"});
+  test::expect_error(
+      [&] {
+        plan_edf_plus({{-5, 1}, {-4, 2}}, {});
+      },
+      {"the curve's clock puts the file's start in 1984"});
 }
 
 TEST(EdfExport, ManyAnnotationsSpreadOverAnnotationSignals) {

@@ -64,9 +64,8 @@ if data.shape == volume.shape:
     err = np.abs(data - volume).max()
     check(err <= want["step_ml"] / 2 + 1e-9, f"MNE samples off by up to {err} mL")
 
-# Start: start_time_utc (at t_s = 0) + t0, to the second (MNE 1.3 drops the fraction).
-start = datetime.datetime.fromisoformat(want["start_time_utc"].replace("Z", "+00:00"))
-start += datetime.timedelta(seconds=want["t0_s"])
+# Start, to the second (MNE 1.3 drops the fraction).
+start = datetime.datetime.fromisoformat(want["start_utc"].replace("Z", "+00:00"))
 meas = raw.info["meas_date"]
 check(meas == start.replace(microsecond=0), f"MNE start {meas}, want {start}")
 

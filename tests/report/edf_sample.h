@@ -58,7 +58,7 @@ inline EdfSample edf_sample() {
               {45.125, std::nullopt, "Bewegung erkannt \u2013 \u00e4"}};
   s.options.patient_code = "P 07";
   s.options.recording = "sessions/exp07";
-  s.options.start_time_utc = "2026-12-20T10:00:00.25Z";
+  s.options.start_utc = "2026-12-20T10:00:00.25Z";  // the first sample's
   return s;
 }
 

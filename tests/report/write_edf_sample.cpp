@@ -24,7 +24,7 @@ int main(int argc, char** argv) {
     const breathcam::EdfContents c = breathcam::write_edf_plus(
         (dir / "sample.edf").string(), s.curve, s.breaths, s.alarms, s.options);
     nlohmann::ordered_json j;
-    j["start_time_utc"] = s.options.start_time_utc;  // at t_s = 0
+    j["start_utc"] = c.start_utc;  // the first EDF sample's
     j["t0_s"] = c.t0_s;
     j["sample_rate_hz"] = c.sample_rate_hz;
     j["samples_per_record"] = c.samples_per_record;

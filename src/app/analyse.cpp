@@ -44,7 +44,7 @@ void run(const AnalyseArgs& a) {
   rc.method = "curve";  // spec §6; no cameras
   rc.duration_s = duration_s;
   rc.volume_rate_hz = rate_hz(curve);
-  write_exports(a.exports, rc, breaths);
+  write_exports(a.exports, rc, curve, breaths);
   if (a.out.empty()) return;
   const fs::path out(a.out);
   std::error_code ec;

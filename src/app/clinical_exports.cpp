@@ -1,7 +1,10 @@
 #include "app/clinical_exports.h"
 
 #include <cstdio>
+#include <filesystem>
 
+#include "io/error.h"
+#include "report/edf_export.h"
 #include "report/fhir_bundle.h"
 
 namespace breathcam::app {
@@ -11,36 +14,61 @@ namespace {
 FhirOptions fhir_options(const ExportFlags& f) {
   FhirOptions o;
   o.patient_reference = f.fhir_patient;
-  o.start_utc = f.fhir_start;
+  o.start_utc = f.start_utc;
   return o;
 }
 
 }  // namespace
 
 void add_export_flags(CLI::App* cmd, ExportFlags& f) {
-  CLI::Option* fhir =
-      cmd->add_option("--fhir", f.fhir,
-                      "Also write the report as a FHIR R4 Bundle of Observations (RR, Vt, IT, TE, "
-                      "I:E, minute volume; docs/fhir.md)");
+  CLI::Option* fhir = cmd->add_option("--fhir", f.fhir,
+                                      "Also write the report as a FHIR R4 Bundle of Observations "
+                                      "(RR, Vt, IT, TE, I:E, minute volume; docs/fhir.md)");
   cmd->add_option("--fhir-patient", f.fhir_patient,
                   "The Observations' subject, a FHIR reference such as Patient/123 (none by "
                   "default)")
       ->needs(fhir);
-  cmd->add_option("--fhir-start", f.fhir_start,
-                  "UTC time of the curve's first sample, YYYY-MM-DDThh:mm:ssZ: the Observations' "
-                  "effective period (left out by default: sessions keep no wall-clock time)")
-      ->needs(fhir);
+  cmd->add_option(
+      "--edf", f.edf,
+      "Also write the volume curve and its breaths as EDF+ (EDFbrowser, MNE; docs/exports.md)");
+  cmd->add_option("--start-utc", f.start_utc,
+                  "UTC time of the curve's first sample, YYYY-MM-DDThh:mm:ssZ: the FHIR "
+                  "Observations' effective period and the EDF+ start (unknown by default: "
+                  "sessions keep no wall-clock time)");
 }
 
 void check_export_flags(const ExportFlags& f) {
+  if (!f.start_utc.empty()) {
+    if (f.fhir.empty() && f.edf.empty()) throw Error("--start-utc needs --fhir or --edf");
+    FhirOptions o;
+    o.start_utc = f.start_utc;
+    try {
+      check_fhir_options(o);
+    } catch (const Error&) {
+      throw Error("--start-utc \"" + f.start_utc +
+                  "\": not a UTC time YYYY-MM-DDThh:mm:ss[.ffffff]Z (a real date, from 1970)");
+    }
+  }
   if (!f.fhir.empty()) check_fhir_options(fhir_options(f));
 }
 
 void write_exports(const ExportFlags& f, const ReportContext& context,
-                   const BreathSummary& breaths) {
-  if (f.fhir.empty()) return;
-  write_fhir_bundle(f.fhir, context, breaths, fhir_options(f));
-  std::printf("wrote %s (FHIR R4 Bundle)\n", f.fhir.c_str());
+                   const std::vector<VolumeSample>& curve, const BreathSummary& breaths) {
+  if (!f.fhir.empty()) {
+    write_fhir_bundle(f.fhir, context, breaths, fhir_options(f));
+    std::printf("wrote %s (FHIR R4 Bundle)\n", f.fhir.c_str());
+  }
+  if (!f.edf.empty()) {
+    EdfOptions o;
+    o.start_utc = f.start_utc;
+    // The session's name, as EDF's header holds it: printable ASCII, 30 characters.
+    for (char c : std::filesystem::path(context.session).filename().string())
+      if (o.recording.size() < 30) o.recording += c >= 0x20 && c < 0x7f ? c : '_';
+    const EdfContents e = write_edf_plus(f.edf, curve, breaths, {}, o);
+    std::printf("wrote %s (EDF+: %lld s at %g Hz, %zu annotations)\n", f.edf.c_str(),
+                e.records * static_cast<long long>(e.data_record_s), e.sample_rate_hz,
+                e.annotations.size());
+  }
 }
 
 }  // namespace breathcam::app

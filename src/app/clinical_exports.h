@@ -1,6 +1,7 @@
 #pragma once
 // The report in clinical formats beside report.json, for `process` and
-// `analyse`: --fhir FILE (a FHIR R4 Bundle, docs/fhir.md).
+// `analyse`: --fhir FILE (a FHIR R4 Bundle, docs/fhir.md) and --edf FILE
+// (the curve and its breaths as EDF+, docs/exports.md).
 #include <CLI/CLI.hpp>
 
 #include <string>
@@ -14,7 +15,8 @@ namespace breathcam::app {
 struct ExportFlags {
   std::string fhir;          ///< --fhir FILE; empty: none
   std::string fhir_patient;  ///< --fhir-patient REF (Observation.subject)
-  std::string fhir_start;    ///< --fhir-start UTC (the curve's first sample)
+  std::string edf;           ///< --edf FILE; empty: none
+  std::string start_utc;     ///< --start-utc TIME: the curve's first sample, both exports
 };
 
 void add_export_flags(CLI::App* cmd, ExportFlags& flags);
@@ -22,6 +24,6 @@ void add_export_flags(CLI::App* cmd, ExportFlags& flags);
 void check_export_flags(const ExportFlags& flags);
 /// Writes every file the flags ask for; prints what it wrote.
 void write_exports(const ExportFlags& flags, const ReportContext& context,
-                   const BreathSummary& breaths);
+                   const std::vector<VolumeSample>& curve, const BreathSummary& breaths);
 
 }  // namespace breathcam::app

@@ -40,16 +40,19 @@ grep -q '"format": "breathcam-report"' "$dir/out/report.json" && grep -q "<svg" 
 awk 'BEGIN { print "t_s,volume_ml,thorax_ml"; for (i = 0; i < 1800; i++) { t = i / 30; v = 1000 + 250 * (1 - cos(2 * 3.14159265 * t / 3)); printf "%.6f,%.4f,%.4f\n", t, v, v / 2 } }' > "$dir/sine.csv"
 check analyse 0 "RR  20.00" -- "$bin" analyse "$dir/sine.csv" -o "$dir/an"
 grep -q '"method": "curve"' "$dir/an/report.json" && grep -q '"cameras_used": \[\]' "$dir/an/report.json" && grep -q '"session": ".*sine.csv"' "$dir/an/report.json" && grep -q "<svg" "$dir/an/volume.svg" && echo "ok   analyse-report-and-plot" || { echo "FAIL analyse-report-and-plot"; fail=1; }
-# The report as a FHIR R4 Bundle (docs/fhir.md); checked against HL7's JSON schema where
-# tests/fhir's node modules are installed (scripts/test.sh installs them).
-check analyse-fhir 0 "wrote $dir/sine-fhir.json (FHIR R4 Bundle)" -- "$bin" analyse "$dir/sine.csv" --fhir "$dir/sine-fhir.json" --fhir-patient Patient/1 --fhir-start 2026-12-20T10:00:00Z
+# The report as a FHIR R4 Bundle (docs/fhir.md), checked against HL7's JSON schema where
+# tests/fhir's node modules are installed (scripts/test.sh installs them); the curve as EDF+
+# (docs/exports.md; tests/report checks its every sample through EDFlib and MNE).
+check analyse-fhir 0 "wrote $dir/sine-fhir.json (FHIR R4 Bundle)" -- "$bin" analyse "$dir/sine.csv" --fhir "$dir/sine-fhir.json" --fhir-patient Patient/1 --start-utc 2026-12-20T10:00:00Z --edf "$dir/sine.edf"
+grep -q "wrote $dir/sine.edf (EDF+: 60 s at 30 Hz, 36 annotations)" <("$bin" analyse "$dir/sine.csv" --edf "$dir/sine.edf" --start-utc 2026-12-20T10:00:00Z) && head -c 256 "$dir/sine.edf" | grep -q "20.12.2610.00.00.*EDF+C" && echo "ok   analyse-edf" || { echo "FAIL analyse-edf"; head -c 256 "$dir/sine.edf"; fail=1; }
 tr -d ' \n' < "$dir/sine-fhir.json" | grep -q '"code":"9279-1".*"valueQuantity":{"value":20.0,"unit":"breaths/minute","system":"http://unitsofmeasure.org","code":"/min"}' && grep -q '"end": "2026-12-20T10:00:59.966667Z"' "$dir/sine-fhir.json" && echo "ok   analyse-fhir-content" || { echo "FAIL analyse-fhir-content"; grep -n -A3 valueQuantity "$dir/sine-fhir.json" | head -8; fail=1; }
 fhir_dir=$(dirname "$0")/../fhir
 if [ -d "$fhir_dir/node_modules/ajv" ] && command -v node >/dev/null; then
   check analyse-fhir-schema 0 "" -- node "$fhir_dir/validate.mjs" "$dir/sine-fhir.json"
 fi
-check analyse-fhir-bad-start 1 "start time \"yesterday\" is not a UTC time" -- "$bin" analyse "$dir/sine.csv" --fhir "$dir/x.json" --fhir-start yesterday
-check analyse-fhir-start-alone nonzero "requires --fhir" -- "$bin" analyse "$dir/sine.csv" --fhir-start 2026-12-20T10:00:00Z
+check analyse-export-bad-start 1 "\"yesterday\": not a UTC time" -- "$bin" analyse "$dir/sine.csv" --edf "$dir/x.edf" --start-utc yesterday
+check analyse-export-start-alone 1 "needs --fhir or --edf" -- "$bin" analyse "$dir/sine.csv" --start-utc 2026-12-20T10:00:00Z
+check analyse-fhir-patient-alone nonzero "requires --fhir" -- "$bin" analyse "$dir/sine.csv" --fhir-patient Patient/1
 "$bin" analyse "$dir/sine.csv" 2>&1 | grep -q "^wrote" && { echo "FAIL analyse-print-only: wrote files without -o"; fail=1; } || echo "ok   analyse-print-only"
 # A chest-depth curve falls on inspiration: --invert analyses it the right way up. Here a
 # ventilator's breath (1 s linear rise, exponential fall, every 3 s) as a camera in front

@@ -37,6 +37,13 @@ void add_export_flags(CLI::App* cmd, ExportFlags& f) {
                   "sessions keep no wall-clock time)");
 }
 
+std::string edf_recording_name(const std::string& label) {
+  std::string r;
+  for (char c : std::filesystem::path(label).filename().string())
+    if (r.size() < 30) r += c >= 0x20 && c < 0x7f ? c : '_';
+  return r;
+}
+
 void check_export_flags(const ExportFlags& f) {
   if (!f.start_utc.empty()) {
     if (f.fhir.empty() && f.edf.empty()) throw Error("--start-utc needs --fhir or --edf");
@@ -61,9 +68,7 @@ void write_exports(const ExportFlags& f, const ReportContext& context,
   if (!f.edf.empty()) {
     EdfOptions o;
     o.start_utc = f.start_utc;
-    // The session's name, as EDF's header holds it: printable ASCII, 30 characters.
-    for (char c : std::filesystem::path(context.session).filename().string())
-      if (o.recording.size() < 30) o.recording += c >= 0x20 && c < 0x7f ? c : '_';
+    o.recording = edf_recording_name(context.session);
     const EdfContents e = write_edf_plus(f.edf, curve, breaths, {}, o);
     std::printf("wrote %s (EDF+: %lld s at %g Hz, %zu annotations)\n", f.edf.c_str(),
                 e.records * static_cast<long long>(e.data_record_s), e.sample_rate_hz,

@@ -22,6 +22,9 @@ struct ExportFlags {
 void add_export_flags(CLI::App* cmd, ExportFlags& flags);
 /// Throws Error on a malformed flag: called before the long work.
 void check_export_flags(const ExportFlags& flags);
+/// A session's label as EDF+'s recording field holds it: the folder's name,
+/// printable ASCII ('_' for anything else), at most 30 characters.
+std::string edf_recording_name(const std::string& label);
 /// Writes every file the flags ask for; prints what it wrote.
 void write_exports(const ExportFlags& flags, const ReportContext& context,
                    const std::vector<VolumeSample>& curve, const BreathSummary& breaths);

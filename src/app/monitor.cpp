@@ -11,6 +11,7 @@
 #include <map>
 #include <thread>
 
+#include "app/clinical_exports.h"
 #include "app/commands.h"
 #include "app/dashboard.h"
 #include "app/frame_input.h"
@@ -23,6 +24,7 @@
 #include "io/error.h"
 #include "io/session.h"
 #include "net/network_source.h"
+#include "report/edf_export.h"
 #include "sim/presets.h"
 #include "volume/auto_roi.h"
 
@@ -274,8 +276,16 @@ void run(const MonitorArgs& a) {
   size_t warnings_seen = 0;
   const auto wall0 = Clock::now();
   std::optional<double> t0;
+  // Each alarm, raised to cleared, for the EDF+ file of -o.
+  std::vector<EdfAnnotation> alarms;
+  std::map<std::string, double> raised_at;
   auto handle = [&](const std::vector<MonitorEvent>& evs) {
     for (const auto& e : evs) {
+      if (e.kind == MonitorEvent::Kind::AlarmRaised) raised_at[e.alarm] = e.t_s;
+      if (e.kind == MonitorEvent::Kind::AlarmCleared && raised_at.count(e.alarm)) {
+        alarms.push_back({raised_at[e.alarm], e.t_s - raised_at[e.alarm], "Alarm " + e.alarm});
+        raised_at.erase(e.alarm);
+      }
       print_event(e);
       const json j = event_json(e);
       log(j);
@@ -414,7 +424,24 @@ void run(const MonitorArgs& a) {
   std::printf("events: %s\n", events_path.string().c_str());
   if (!a.out.empty()) {
     write_pipeline_outputs(a.out, src.label, a.pipeline, res);
-    std::printf("wrote %s: volume.csv, report.json, volume.svg, roi.json\n", a.out.c_str());
+    // The curve and its breaths as EDF+, with every alarm as an annotation
+    // (one still raised at the end: an instant). Onsets kept on the curve.
+    for (const auto& [name, t] : raised_at) alarms.push_back({t, std::nullopt, "Alarm " + name});
+    const double t0 = res.curve.front().t_s, t1 = res.curve.back().t_s;
+    for (EdfAnnotation& x : alarms) x.t_s = std::clamp(x.t_s, t0, t1);
+    std::sort(alarms.begin(), alarms.end(),
+              [](const EdfAnnotation& x, const EdfAnnotation& y) { return x.t_s < y.t_s; });
+    EdfOptions eo;
+    eo.recording = edf_recording_name(src.label);
+    std::string edf = ", volume.edf";
+    try {  // the other outputs stand without it (a curve of one sample, say)
+      write_edf_plus((fs::path(a.out) / "volume.edf").string(), res.curve, res.breaths, alarms, eo);
+    } catch (const Error& e) {
+      std::fprintf(stderr, "monitor: warning: no EDF+ file: %s\n", e.what());
+      edf.clear();
+    }
+    std::printf("wrote %s: volume.csv, report.json, volume.svg, roi.json%s\n", a.out.c_str(),
+                edf.c_str());
   }
   if (dash && a.http_linger_s > 0) {
     std::printf("dashboard stays up for %.0f s: %s\n", a.http_linger_s, dash->url().c_str());

@@ -34,19 +34,6 @@ long long ticks(double s) {
   return std::llround(s * kTicksPerS);
 }
 
-// The proleptic Gregorian date of a day count since 1970-01-01 (H. Hinnant's civil_from_days).
-void civil_from_days(long long z, int& y, int& m, int& d) {
-  z += 719468;
-  const long long era = (z >= 0 ? z : z - 146096) / 146097;
-  const long long doe = z - era * 146097;
-  const long long yoe = (doe - doe / 1460 + doe / 36524 - doe / 146096) / 365;
-  const long long doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
-  const long long mp = (5 * doy + 2) / 153;
-  d = static_cast<int>(doy - (153 * mp + 2) / 5 + 1);
-  m = static_cast<int>(mp < 10 ? mp + 3 : mp - 9);
-  y = static_cast<int>(yoe + era * 400 + (m <= 2));
-}
-
 // Time in 100 µs ticks since EDF's clipping date, 1985-01-01T00:00:00Z.
 constexpr long long kDays1970To1985 = 15 * 365 + 4;
 constexpr long long kTicksPerDay = 86400LL * 10000;
@@ -69,7 +56,7 @@ long long file_start_ticks(const std::string& where, const EdfOptions& o, double
         std::llround(static_cast<double>(t0_ticks) - t_first * kTicksPerS);
   }
   int y = 1984, m = 0, d = 0;
-  if (start >= 0) civil_from_days(kDays1970To1985 + start / kTicksPerDay, y, m, d);
+  if (start >= 0) detail::civil_from_days(kDays1970To1985 + start / kTicksPerDay, y, m, d);
   if (y < 1985 || y > 2084)
     fail(where, (o.start_utc.empty() ? std::string("the curve's clock")
                                      : "EdfOptions::start_utc \"" + o.start_utc + "\"") +
@@ -252,7 +239,7 @@ EdfContents write_edf_plus(const std::string& path, const std::vector<VolumeSamp
   const long long file_start =
       file_start_ticks(path, o, curve.front().t_s, std::llround(c.t0_s * kTicksPerS));
   int y = 0, mo = 0, d = 0;
-  civil_from_days(kDays1970To1985 + file_start / kTicksPerDay, y, mo, d);
+  detail::civil_from_days(kDays1970To1985 + file_start / kTicksPerDay, y, mo, d);
   const long long day_s = file_start % kTicksPerDay / static_cast<long long>(kTicksPerS);
   const int sub_ticks = static_cast<int>(file_start % static_cast<long long>(kTicksPerS));
 

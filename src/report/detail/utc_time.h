@@ -16,4 +16,8 @@ std::optional<std::int64_t> parse_utc_us(const std::string& text);
 /// whole milliseconds, else 6), then "Z".
 std::string format_utc_us(std::int64_t us);
 
+/// The proleptic Gregorian date (y, m 1–12, d 1–31) of a day count since
+/// 1970-01-01 (H. Hinnant's civil_from_days).
+void civil_from_days(std::int64_t days, int& y, int& m, int& d);
+
 }  // namespace breathcam::detail

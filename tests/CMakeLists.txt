@@ -45,6 +45,9 @@ target_include_directories(session_to_bag PRIVATE ${PROJECT_SOURCE_DIR}/src ${PR
 target_link_libraries(session_to_bag PRIVATE breathcam::io breathcam::rosbag)
 add_test(NAME cli.end_to_end COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_test.sh $<TARGET_FILE:breathcam> $<TARGET_FILE:session_to_mkv>
          $<TARGET_FILE:session_to_bag>)
+# The longest test by far (17 min under ASan): a clean checkout has no ctest cost history, so
+# without this it would start last and run alone at the end.
+set_tests_properties(cli.end_to_end PROPERTIES COST 1000)
 
 breathcam_test(volume_tests
   SOURCES volume/heightfield_test.cpp volume/auto_roi_test.cpp volume/poisson_volume_test.cpp

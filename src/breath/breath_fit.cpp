@@ -20,6 +20,9 @@ namespace {
 
 using namespace detail;  // the model's slots and templates
 
+// The pause share a pause's own start searches with (ventilators' pauses are 10–30 % of IT).
+constexpr double kStartPause = 0.3;
+
 // A sample's residual. Its segment is whichever of (k−1, k, k+1) holds t
 // under the current onsets; k is where it started. Segments 0…m−1 are
 // breaths, m the run's closing segment (the next inspiration's start). A
@@ -93,6 +96,16 @@ struct Pooled {
   }
 };
 
+// The pause's prior: a half-normal about none.
+struct NoPause {
+  double weight;  // 1 / the prior's SD (a share of the inspiratory time)
+  template <typename T>
+  bool operator()(const T* shape, T* r) const {
+    r[0] = shape[kPause] * T(weight);
+    return true;
+  }
+};
+
 // The samples with ta ≤ t ≤ tb (curve in time order).
 std::pair<std::vector<VolumeSample>::const_iterator, std::vector<VolumeSample>::const_iterator>
 samples_within(const std::vector<VolumeSample>& curve, double ta, double tb) {
@@ -124,8 +137,10 @@ double sum_squares_between(const std::vector<VolumeSample>& curve, const Params&
 }
 
 // Solves one run; p and shape hold the start and the result. Samples in [ta, tb].
-bool solve(const std::vector<VolumeSample>& curve, double ta, double tb, double sigma, Params& p,
-           Shape& shape, const BreathFitOptions& o) {
+// pause: the end-inspiratory pause is fitted (else held at shape's value).
+// Returns the final cost, or infinity when the solution is not usable.
+double solve(const std::vector<VolumeSample>& curve, double ta, double tb, double sigma, Params& p,
+             Shape& shape, const BreathFitOptions& o, bool pause) {
   const int m = static_cast<int>(p.size()) - 1;
   ceres::Problem::Options po;
   po.cost_function_ownership = ceres::TAKE_OWNERSHIP;
@@ -195,22 +210,37 @@ bool solve(const std::vector<VolumeSample>& curve, double ta, double tb, double 
     problem.SetParameterLowerBound(p[j].data(), kLogTau, std::log(0.01));
     problem.SetParameterUpperBound(p[j].data(), kLogTau, std::log(20 * span));
   }
-  switch (o.flow) {
-    case FlowProfile::Auto:
-      problem.SetParameterLowerBound(shape.data(), kKappa, 0);
-      problem.SetParameterUpperBound(shape.data(), kKappa, 12);
-      problem.SetParameterLowerBound(shape.data(), kMix, 0);
-      problem.SetParameterUpperBound(shape.data(), kMix, 1);
-      break;
-    case FlowProfile::Decelerating:
-      problem.SetManifold(shape.data(), new ceres::SubsetManifold(kShapeSlots, {kMix}));
-      problem.SetParameterLowerBound(shape.data(), kKappa, 0);
-      problem.SetParameterUpperBound(shape.data(), kKappa, 12);
-      break;
-    case FlowProfile::Constant:
-    case FlowProfile::Sinusoidal:
-      problem.SetParameterBlockConstant(shape.data());
-      break;
+  // The shape's free slots: (κ, w) as the flow profile allows, and the pause
+  // where this solve fits one, up to 60 % of the inspiratory time, with a
+  // prior towards none. A pause shorter than the gap between two samples is
+  // not observable: a family of exact fits then trades the pause against the
+  // peak (the ramp's and the expiration's extrapolations leave the corner free
+  // between the samples), and the prior chooses no pause, the corner where the
+  // two meet. A pause the samples show outweighs it.
+  const bool kappa_free = o.flow == FlowProfile::Auto || o.flow == FlowProfile::Decelerating;
+  const bool mix_free = o.flow == FlowProfile::Auto;
+  std::vector<int> held;
+  if (!kappa_free) held.push_back(kKappa);
+  if (!mix_free) held.push_back(kMix);
+  if (!pause) held.push_back(kPause);
+  if (held.size() == kShapeSlots)
+    problem.SetParameterBlockConstant(shape.data());
+  else if (!held.empty())
+    problem.SetManifold(shape.data(), new ceres::SubsetManifold(kShapeSlots, held));
+  if (kappa_free) {
+    problem.SetParameterLowerBound(shape.data(), kKappa, 0);
+    problem.SetParameterUpperBound(shape.data(), kKappa, 12);
+  }
+  if (mix_free) {
+    problem.SetParameterLowerBound(shape.data(), kMix, 0);
+    problem.SetParameterUpperBound(shape.data(), kMix, 1);
+  }
+  if (pause) {
+    problem.SetParameterLowerBound(shape.data(), kPause, 0);
+    problem.SetParameterUpperBound(shape.data(), kPause, 0.6);
+    problem.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<NoPause, 1, kShapeSlots>(new NoPause{1 / o.pause_prior}),
+        nullptr, shape.data());
   }
   // Ceres logs through glog; a solve's own trouble is reported by its result.
   static const bool quiet = [] {
@@ -228,7 +258,94 @@ bool solve(const std::vector<VolumeSample>& curve, double ta, double tb, double 
   so.logging_type = ceres::SILENT;
   ceres::Solver::Summary summary;
   ceres::Solve(so, &problem, &summary);
-  return summary.IsSolutionUsable();
+  return summary.IsSolutionUsable() ? summary.final_cost : std::numeric_limits<double>::infinity();
+}
+
+// The start of a run's solve: each breath's onset and peak searched on its
+// own window, the run's flow shape the most common of theirs (with the given
+// pause share), the last trough by a scan.
+void start_run(const std::vector<VolumeSample>& curve, const std::vector<BreathGuess>& guesses,
+               size_t first_guess, int m, double dt, double pause, const BreathFitOptions& o,
+               Params& p, Shape& shape) {
+  p.assign(m + 1, {});
+  // Each breath's start searched on its own window; the run's shape starts
+  // as the most common of theirs.
+  std::vector<Shape> shapes;
+  for (int j = 0; j < m; ++j) {
+    const BreathGuess& g = guesses[first_guess + j];
+    const GridStart gs =
+        grid_start(curve, g, j > 0 ? &guesses[first_guess + j - 1] : nullptr, dt, o.flow, pause);
+    auto& q = p[j];
+    q.fill(0);
+    if (gs.ok) {
+      q[kT0] = gs.t0;
+      q[kLogTi] = std::log(gs.ti);
+      q[kLevel] = gs.level;
+      q[kRise] = gs.rise;
+      q[kAsymptote] = gs.asymptote;
+      q[kLogTau] = std::log(gs.tau);
+      shapes.push_back(gs.shape);
+    } else {
+      q[kT0] = g.t_start_s;
+      q[kLogTi] = std::log(std::max(1e-3, g.t_peak_s - g.t_start_s));
+      q[kLevel] = g.v_start;
+      q[kRise] = g.v_peak - g.v_start;
+      q[kLogTau] = std::log(std::max(1e-3, g.t_end_s - g.t_peak_s) / 3);  // 95 % done
+      q[kAsymptote] = g.v_end - 0.05 * (g.v_peak - g.v_end);
+    }
+  }
+  shape = {0, o.flow == FlowProfile::Sinusoidal ? 1.0 : 0.0, pause};
+  if (o.flow != FlowProfile::Sinusoidal) {
+    size_t votes = 0;
+    for (const Shape& a : shapes) {
+      const size_t c = std::count(shapes.begin(), shapes.end(), a);
+      if (c > votes) votes = c, shape = a;
+    }
+    // Off the bound κ ≥ 0, where a projected first step can leave the basin.
+    if (o.flow != FlowProfile::Constant) shape[kKappa] = std::max(shape[kKappa], 0.05);
+  }
+  const BreathGuess& last = guesses[first_guess + m - 1];
+  // The previous expiration's tail: towards just below the first onset's level.
+  p[0][kSlope] = p[0][kLevel] - 0.05 * std::abs(p[0][kRise]);
+  // The last trough: where the last breath's started expiration, then the
+  // next inspiration (as its own), fit the samples best, by a scan.
+  p[m].fill(0);
+  {
+    const auto& q = p[m - 1];
+    const double ti = std::exp(q[kLogTi]), tp = q[kT0] + ti;
+    const double lo = tp + 0.3 * (last.t_end_s - tp), hi = last.t_end_s + 0.25 * ti;
+    const auto [first, end] = samples_within(curve, tp, hi);
+    double best = std::numeric_limits<double>::infinity();
+    for (double t0 = lo; t0 <= hi; t0 += dt / 4) {
+      const double level = breath_value(q.data(), shape.data(), t0);
+      // The rise, by least squares on the samples after t0 (within the window).
+      double sgy = 0, sgg = 0, ss = 0;
+      for (auto it = first; it != end; ++it) {
+        const VolumeSample& v = *it;
+        if (v.t_s < t0) {
+          const double d = breath_value(q.data(), shape.data(), v.t_s) - v.volume_ml;
+          ss += d * d;
+        } else {
+          const double g = inspiratory_shape(std::min((v.t_s - t0) / ti, 1.0), shape.data());
+          sgy += g * (v.volume_ml - level), sgg += g * g;
+        }
+      }
+      const double rise = sgg > 0 ? sgy / sgg : 0;
+      for (auto it = first; it != end; ++it) {
+        const VolumeSample& v = *it;
+        if (v.t_s < t0) continue;
+        const double g = inspiratory_shape(std::min((v.t_s - t0) / ti, 1.0), shape.data());
+        const double d = level + rise * g - v.volume_ml;
+        ss += d * d;
+      }
+      if (ss < best) best = ss, p[m][kT0] = t0, p[m][kLevel] = level, p[m][kSlope] = rise;
+    }
+    if (!std::isfinite(best)) {
+      p[m][kT0] = last.t_end_s;
+      p[m][kLevel] = last.v_end;
+      p[m][kSlope] = last.v_peak - last.v_end;
+    }
+  }
 }
 
 double median_interval(const std::vector<VolumeSample>& curve) {
@@ -270,90 +387,32 @@ std::vector<FittedBreath> fit_breaths(const std::vector<VolumeSample>& curve,
   }
   for (const Run& run : runs) {
     const int m = static_cast<int>(run.count);
-    // Each breath's start searched on its own window; the run's shape starts
-    // as the most common of theirs.
-    Params p(m + 1);
-    std::vector<Shape> shapes;
-    for (int j = 0; j < m; ++j) {
-      const BreathGuess& g = guesses[run.first + j];
-      const GridStart gs =
-          grid_start(curve, g, j > 0 ? &guesses[run.first + j - 1] : nullptr, dt, o.flow);
-      auto& q = p[j];
-      q.fill(0);
-      if (gs.ok) {
-        q[kT0] = gs.t0;
-        q[kLogTi] = std::log(gs.ti);
-        q[kLevel] = gs.level;
-        q[kRise] = gs.rise;
-        q[kAsymptote] = gs.asymptote;
-        q[kLogTau] = std::log(gs.tau);
-        shapes.push_back(gs.shape);
-      } else {
-        q[kT0] = g.t_start_s;
-        q[kLogTi] = std::log(std::max(1e-3, g.t_peak_s - g.t_start_s));
-        q[kLevel] = g.v_start;
-        q[kRise] = g.v_peak - g.v_start;
-        q[kLogTau] = std::log(std::max(1e-3, g.t_end_s - g.t_peak_s) / 3);  // 95 % done
-        q[kAsymptote] = g.v_end - 0.05 * (g.v_peak - g.v_end);
-      }
-    }
-    Shape shape{0, o.flow == FlowProfile::Sinusoidal ? 1.0 : 0.0};
-    if (o.flow == FlowProfile::Auto || o.flow == FlowProfile::Decelerating) {
-      size_t votes = 0;
-      for (const Shape& a : shapes) {
-        const size_t c = std::count(shapes.begin(), shapes.end(), a);
-        if (c > votes) votes = c, shape = a;
-      }
-      // Off the bound κ ≥ 0, where a projected first step can leave the basin.
-      shape[kKappa] = std::max(shape[kKappa], 0.05);
-    }
+    Params p;
+    Shape shape;
+    start_run(curve, guesses, run.first, m, dt, 0, o, p, shape);
     const BreathGuess& last = guesses[run.first + m - 1];
-    // The previous expiration's tail: towards just below the first onset's level.
-    p[0][kSlope] = p[0][kLevel] - 0.05 * std::abs(p[0][kRise]);
-    // The last trough: where the last breath's started expiration, then the
-    // next inspiration (as its own), fit the samples best, by a scan.
-    p[m].fill(0);
-    {
-      const auto& q = p[m - 1];
-      const double ti = std::exp(q[kLogTi]), tp = q[kT0] + ti;
-      const double lo = tp + 0.3 * (last.t_end_s - tp), hi = last.t_end_s + 0.25 * ti;
-      const auto [first, end] = samples_within(curve, tp, hi);
-      double best = std::numeric_limits<double>::infinity();
-      for (double t0 = lo; t0 <= hi; t0 += dt / 4) {
-        const double level = breath_value(q.data(), shape.data(), t0);
-        // The rise, by least squares on the samples after t0 (within the window).
-        double sgy = 0, sgg = 0, ss = 0;
-        for (auto it = first; it != end; ++it) {
-          const VolumeSample& v = *it;
-          if (v.t_s < t0) {
-            const double d = breath_value(q.data(), shape.data(), v.t_s) - v.volume_ml;
-            ss += d * d;
-          } else {
-            const double g = inspiratory_shape(std::min((v.t_s - t0) / ti, 1.0), shape.data());
-            sgy += g * (v.volume_ml - level), sgg += g * g;
-          }
-        }
-        const double rise = sgg > 0 ? sgy / sgg : 0;
-        for (auto it = first; it != end; ++it) {
-          const VolumeSample& v = *it;
-          if (v.t_s < t0) continue;
-          const double g = inspiratory_shape(std::min((v.t_s - t0) / ti, 1.0), shape.data());
-          const double d = level + rise * g - v.volume_ml;
-          ss += d * d;
-        }
-        if (ss < best) best = ss, p[m][kT0] = t0, p[m][kLevel] = level, p[m][kSlope] = rise;
-      }
-      if (!std::isfinite(best)) {
-        p[m][kT0] = last.t_end_s;
-        p[m][kLevel] = last.v_end;
-        p[m][kSlope] = last.v_peak - last.v_end;
-      }
-    }
     // The samples fitted: a quarter of an inspiration before the first onset
     // and after the last trough (fixed, so that the objective compares).
     const double ta = p[0][kT0] - 0.25 * std::exp(p[0][kLogTi]);
     const double tb = last.t_end_s + 0.25 * std::exp(p[m - 1][kLogTi]);
-    if (!solve(curve, ta, tb, sigma, p, shape, o)) continue;
+    // Started without a pause and with one: a pause's plateau and a corner
+    // are separate basins of the least squares. The pause's basin is taken
+    // when it holds a pause longer than a sample gap and fits better by more
+    // than its parameter's worth (Akaike: the cost, half the χ², falls by
+    // more than 1).
+    double cost = solve(curve, ta, tb, sigma, p, shape, o, false);
+    if (o.flow != FlowProfile::Sinusoidal) {
+      Params p_paused;
+      Shape shape_paused;
+      start_run(curve, guesses, run.first, m, dt, kStartPause, o, p_paused, shape_paused);
+      const double c = solve(curve, ta, tb, sigma, p_paused, shape_paused, o, true);
+      // A pause shorter than a sample gap is no pause the samples showed.
+      std::vector<double> ti;
+      for (int j = 0; j < m; ++j) ti.push_back(std::exp(p_paused[j][kLogTi]));
+      const bool seen = shape_paused[kPause] * median(ti) > dt;
+      if (seen && c < cost - 1) cost = c, p.swap(p_paused), shape = shape_paused;
+    }
+    if (!std::isfinite(cost)) continue;
     for (int j = 0; j < m; ++j) {
       FittedBreath& f = out[run.first + j];
       const auto& q = p[j];
@@ -365,6 +424,7 @@ std::vector<FittedBreath> fit_breaths(const std::vector<VolumeSample>& curve,
       f.tau_s = std::exp(q[kLogTau]);
       f.kappa = shape[kKappa];
       f.sinusoidal_share = shape[kMix];
+      f.pause_share = shape[kPause];
       int n = 0;
       const double ss = sum_squares_between(curve, p, shape, j, &n);
       f.fit_rms_ml = n > 0 ? std::sqrt(ss / n) : 0;

@@ -18,6 +18,9 @@
 /// (volume control), κ > 0 decelerating flow (pressure control), w = 1
 /// sinusoidal flow (spontaneous breathing). A nested family needs no choice
 /// between models, which in noise would follow the noise and bias the corners.
+/// The run may end each inspiration with a pause (a ventilator's setting): g
+/// over the first 1 − π of ti, the volume held for the rest; IT = ti includes
+/// it. π has a prior towards none and its own start (docs/breath.md).
 /// Before the run's first onset the curve is the previous expiration's tail
 /// (the first breath's τ); after its last trough, the next inspiration's start
 /// (the last breath's ti, the run's shape). Each breath's least squares is
@@ -68,6 +71,12 @@ struct BreathFitOptions {
   /// by 10–20 % in quiet breathing and hardly at all on a ventilator.)
   double ti_spread = 0.15;
   double tau_spread = 0.3;
+  /// The SD of the prior on the run's end-inspiratory pause (a share of the
+  /// inspiratory time, half-normal about none). A ventilator's pause, when
+  /// set, is 10–30 % of it and shows in many samples, which outweigh the
+  /// prior; a pause shorter than a sample gap cannot be seen, and the prior
+  /// makes it none.
+  double pause_prior = 0.05;
   int max_iterations = 50;  ///< of the least-squares solve of a run
 };
 
@@ -87,6 +96,7 @@ struct FittedBreath {
   double tau_s = 0;             ///< the expiratory time constant
   double kappa = 0;             ///< the run's flow decay κ over an inspiration
   double sinusoidal_share = 0;  ///< the run's w: 0 exponential-family flow, 1 sinusoidal
+  double pause_share = 0;       ///< the run's π: the end-inspiratory pause's share of IT
   double fit_rms_ml = 0;        ///< rms of the samples about the model over [t_start, t_end)
   bool ok = false;              ///< false: failed or not trusted; keep the local fits
 };

@@ -8,22 +8,23 @@
 namespace breathcam::detail {
 
 GridStart grid_start(const std::vector<VolumeSample>& curve, const BreathGuess& g,
-                     const BreathGuess* prev, double dt, FlowProfile flow) {
+                     const BreathGuess* prev, double dt, FlowProfile flow, double pause) {
   std::vector<Shape> shapes;
   switch (flow) {
     case FlowProfile::Auto:
-      shapes = {Shape{0, 0}, Shape{3, 0}, Shape{0, 1}};
+      shapes = {Shape{0, 0, 0}, Shape{3, 0, 0}, Shape{0, 1, 0}};
       break;
     case FlowProfile::Constant:
-      shapes = {Shape{0, 0}};
+      shapes = {Shape{0, 0, 0}};
       break;
     case FlowProfile::Decelerating:
-      shapes = {Shape{0, 0}, Shape{3, 0}};
+      shapes = {Shape{0, 0, 0}, Shape{3, 0, 0}};
       break;
     case FlowProfile::Sinusoidal:
-      shapes = {Shape{0, 1}};
+      shapes = {Shape{0, 1, 0}};
       break;
   }
+  for (Shape& s : shapes) s[kPause] = pause;
   const double period = g.t_end_s - g.t_start_s;
   const double ta =
       prev ? prev->t_peak_s + 0.1 * (prev->t_end_s - prev->t_peak_s) : g.t_start_s - 0.3 * period;
@@ -82,8 +83,8 @@ GridStart grid_start(const std::vector<VolumeSample>& curve, const BreathGuess& 
          std::max(dt / 4, coarse / 6), {0.7 * c.tau, c.tau, 1.4 * c.tau},
          c.shape[kMix] > 0 || flow == FlowProfile::Constant
              ? std::vector<Shape>{c.shape}
-             : std::vector<Shape>{Shape{std::max(0.0, c.shape[kKappa] - 1.5), 0}, c.shape,
-                                  Shape{c.shape[kKappa] + 1.5, 0}});
+             : std::vector<Shape>{Shape{std::max(0.0, c.shape[kKappa] - 1.5), 0, pause}, c.shape,
+                                  Shape{c.shape[kKappa] + 1.5, 0, pause}});
   return best;
 }
 

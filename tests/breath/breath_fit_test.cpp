@@ -54,7 +54,9 @@ void expect_exact(const sim::BreathingCurve& c, double fps, bool sinusoidal,
     if (br.t_start_s < 1 || br.t_end_s() > 29) continue;
     const FittedBreath& x = f[k++];
     ASSERT_TRUE(x.ok) << what << " breath " << k;
-    EXPECT_NEAR(x.sinusoidal_share, sinusoidal ? 1 : 0, 1e-3) << what << " breath " << k;
+    // The share trades a little against the pause (a sinusoidal flow ends with
+    // none, so the two are nearly alike there): within 0.2 %.
+    EXPECT_NEAR(x.sinusoidal_share, sinusoidal ? 1 : 0, 2e-3) << what << " breath " << k;
     EXPECT_NEAR(x.t_start_s, br.t_start_s, 1e-3) << what << " breath " << k;
     EXPECT_NEAR(x.t_peak_s, br.t_peak_s(), 1e-3) << what << " breath " << k;
     // The run's last trough is fitted against the start of a breath the run
@@ -102,6 +104,36 @@ TEST(BreathFit, SpontaneousExact) {
   for (double fps : {30.0, 7.0})
     expect_exact(sim::BreathingCurve::spontaneous(s, 32, 3), fps, true,
                  "spontaneous " + std::to_string(fps) + " fps");
+}
+
+// A ventilator's end-inspiratory pause (0.3 s of a 1.0 s inspiration): the
+// model holds it, so the fit is exact again; the breath's peak is where
+// expiration starts, so IT includes the pause, as the ventilator counts it.
+// Before the pause was in the model the flow and the pause were fitted as one
+// decelerating inspiration (demo pc03: Vt +1.2 %).
+TEST(BreathFit, EndInspiratoryPauseExact) {
+  sim::VentilatorSettings v;  // 500 mL, 20 /min
+  v.it_s = 1.0;
+  v.pause_s = 0.3;
+  const auto c = sim::BreathingCurve::ventilator(v, 32, 0.37);
+  for (double fps : {30.0, 7.0}) {
+    const auto curve = sample(c, 30, fps, 0, 1);
+    const auto g = guesses(c, 1, 29, fps, 7);
+    ASSERT_GE(g.size(), 4u);
+    BreathFitOptions o;
+    o.flow = fps < 10 ? FlowProfile::Constant : FlowProfile::Auto;
+    const auto f = fit_breaths(curve, g, 0.01, o);
+    size_t k = 0;
+    for (const auto& br : c.breaths()) {
+      if (br.t_start_s < 1 || br.t_end_s() > 29) continue;
+      const FittedBreath& x = f[k++];
+      ASSERT_TRUE(x.ok) << fps << " fps breath " << k;
+      EXPECT_NEAR(x.t_start_s, br.t_start_s, 1e-3) << fps << " fps breath " << k;
+      EXPECT_NEAR(x.t_peak_s, br.t_start_s + br.ti_s, 1e-3) << fps << " fps breath " << k;
+      EXPECT_NEAR(x.insp_ml, br.vt_ml, 1e-3 * br.vt_ml) << fps << " fps breath " << k;
+      EXPECT_NEAR(x.exp_ml, br.vt_ml, 1e-3 * br.vt_ml) << fps << " fps breath " << k;
+    }
+  }
 }
 
 // Two cameras half a frame apart at 7 fps: each sample is half the first

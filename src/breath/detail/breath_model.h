@@ -12,8 +12,10 @@ namespace breathcam::detail {
 // tail before its onset; the run's closing segment (after its last trough)
 // uses kT0, kLevel and kSlope, the next inspiration's rise.
 enum Slot { kT0, kLogTi, kLevel, kRise, kAsymptote, kLogTau, kSlope, kSlots };
-// The run's inspiratory flow profile: g = (1 − w)·decaying(κ) + w·sinusoidal.
-enum ShapeSlot { kKappa, kMix, kShapeSlots };
+// The run's inspiratory flow profile: g = (1 − w)·decaying(κ) + w·sinusoidal,
+// over the first 1 − π of the inspiratory time; the last π of it is an
+// end-inspiratory pause (no flow, the volume held): a ventilator's setting.
+enum ShapeSlot { kKappa, kMix, kPause, kShapeSlots };
 
 // (1 − e^(−κx)) / (1 − e^(−κ)), with its κ → 0 limit x (series below 1e-4).
 template <typename T>
@@ -32,7 +34,9 @@ T sinusoidal(const T& x) {
 
 template <typename T>
 T inspiratory_shape(const T& x, const T* shape) {
-  return (T(1) - shape[kMix]) * decaying(x, shape[kKappa]) + shape[kMix] * sinusoidal(x);
+  using std::min;
+  const T f = min(x / (T(1) - shape[kPause]), T(1));  // the share of the flow delivered so far
+  return (T(1) - shape[kMix]) * decaying(f, shape[kKappa]) + shape[kMix] * sinusoidal(f);
 }
 
 // The value of breath segment p at time t (t ≥ its onset).

@@ -9,12 +9,15 @@
 #include <thread>
 
 #include "io/error.h"
+#include "net/curve_socket.h"
 
 namespace breathcam::net {
 
 struct ClockResponder::Impl {
   zmq::context_t context{1};
+  std::unique_ptr<detail::ZapHandler> zap;  // before the socket binds; closed after it
   zmq::socket_t socket{context, zmq::socket_type::rep};
+  std::unique_ptr<detail::SocketWatch> watch;
   std::string endpoint, camera;
   std::function<std::optional<double>()> now;
   std::atomic<bool> done{false};
@@ -43,12 +46,22 @@ struct ClockResponder::Impl {
 };
 
 ClockResponder::ClockResponder(const std::string& endpoint, std::string camera,
-                               std::function<std::optional<double>()> now)
+                               std::function<std::optional<double>()> now,
+                               const std::optional<CurveKeys>& curve,
+                               std::function<void(const std::string&)> log)
     : impl_(std::make_unique<Impl>()) {
   impl_->camera = std::move(camera);
   impl_->now = std::move(now);
   try {
     impl_->socket.set(zmq::sockopt::linger, 0);
+    if (curve) {
+      if (!log) log = [](const std::string&) {};
+      impl_->zap =
+          std::make_unique<detail::ZapHandler>(impl_->context, *curve, "clock " + endpoint, log);
+      detail::make_curve_server(impl_->socket, *curve);
+      impl_->watch =
+          std::make_unique<detail::SocketWatch>(impl_->context, impl_->socket, "agent", log);
+    }
     impl_->socket.bind(endpoint);
     impl_->endpoint = impl_->socket.get(zmq::sockopt::last_endpoint);
   } catch (const zmq::error_t& e) {
@@ -68,32 +81,41 @@ std::string ClockResponder::endpoint() const {
 
 std::optional<ClockOffset> measure_clock_offset(const std::string& endpoint, int exchanges,
                                                 double timeout_s,
-                                                const std::function<double()>& server_now) {
+                                                const std::function<double()>& server_now,
+                                                const CurveClient* curve) {
   zmq::context_t context{1};
   std::optional<ClockOffset> best;
   double best_rtt = 0;
   int answered = 0;
+  std::unique_ptr<zmq::socket_t> s;
   for (int k = 0; k < exchanges; ++k) {
-    // A socket a round: a REQ whose answer never came cannot ask again.
-    zmq::socket_t s{context, zmq::socket_type::req};
-    s.set(zmq::sockopt::linger, 0);
-    try {
-      s.connect(endpoint);
-    } catch (const zmq::error_t& e) {
-      throw Error("clock endpoint " + endpoint + ": " + e.what());
+    // A new socket after a round unanswered (a REQ whose answer never came
+    // cannot ask again); else the same, so that only the first round waits
+    // for the connection (and its CURVE handshake).
+    if (!s) {
+      s = std::make_unique<zmq::socket_t>(context, zmq::socket_type::req);
+      s->set(zmq::sockopt::linger, 0);
+      try {
+        if (curve) detail::make_curve_client(*s, *curve);
+        s->connect(endpoint);
+      } catch (const zmq::error_t& e) {
+        throw Error("clock endpoint " + endpoint + ": " + e.what());
+      }
     }
     const double t0 = server_now();
-    s.send(zmq::str_buffer("t"), zmq::send_flags::none);
-    zmq::pollitem_t item{s.handle(), 0, ZMQ_POLLIN, 0};
+    s->send(zmq::str_buffer("t"), zmq::send_flags::none);
+    zmq::pollitem_t item{s->handle(), 0, ZMQ_POLLIN, 0};
     int n = 0;
     try {
       n = zmq::poll(&item, 1, std::chrono::milliseconds(static_cast<int>(timeout_s * 1000)));
     } catch (const zmq::error_t& e) {
       if (e.num() != EINTR) throw;
     }
-    if (n <= 0) continue;
     zmq::message_t rep;
-    if (!s.recv(rep, zmq::recv_flags::dontwait)) continue;
+    if (n <= 0 || !s->recv(rep, zmq::recv_flags::dontwait)) {
+      s.reset();
+      continue;
+    }
     const double t2 = server_now();
     nlohmann::json a;
     try {

@@ -9,15 +9,21 @@
 #include <optional>
 #include <string>
 
+#include "net/curve_keys.h"
+
 namespace breathcam::net {
 
 /// Agent side: answers on `endpoint` (ZeroMQ REP) with the camera's name and
 /// now(), the clock its frames are stamped with, in seconds (nullopt: not
 /// running yet; the server asks again). Answers from a thread of its own.
+/// With curve, as the agent's frames: encrypted, only authorised servers
+/// answered, each let in or refused told to log (from another thread).
 class ClockResponder {
  public:
   ClockResponder(const std::string& endpoint, std::string camera,
-                 std::function<std::optional<double>()> now);
+                 std::function<std::optional<double>()> now,
+                 const std::optional<CurveKeys>& curve = std::nullopt,
+                 std::function<void(const std::string&)> log = {});
   ~ClockResponder();
   ClockResponder(const ClockResponder&) = delete;
   ClockResponder& operator=(const ClockResponder&) = delete;
@@ -40,10 +46,12 @@ struct ClockOffset {
 /// Up to `exchanges` rounds with the responder at `endpoint`: t0 (server
 /// sends), t1 (agent's clock), t2 (server receives); offset t1 − (t0 + t2)/2
 /// from the round with the shortest round trip, whose half bounds its error.
-/// nullopt when no round was answered within timeout_s each.
+/// nullopt when no round was answered within timeout_s each. With curve,
+/// as a CURVE client of the agent (one handshake, then every round on it).
 std::optional<ClockOffset> measure_clock_offset(const std::string& endpoint, int exchanges,
                                                 double timeout_s,
-                                                const std::function<double()>& server_now);
+                                                const std::function<double()>& server_now,
+                                                const CurveClient* curve = nullptr);
 
 /// The responder's endpoint for an agent publishing at `publish_endpoint`
 /// (tcp://HOST:PORT → tcp://HOST:PORT+1); Error when it names no TCP port.

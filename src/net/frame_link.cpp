@@ -8,6 +8,7 @@
 #include <map>
 
 #include "io/error.h"
+#include "net/curve_socket.h"
 
 namespace breathcam::net {
 
@@ -27,7 +28,9 @@ int poll_one(zmq::pollitem_t& item, int64_t ms) {
 
 struct FramePublisher::Impl {
   zmq::context_t context{1};
+  std::unique_ptr<detail::ZapHandler> zap;  // before the socket binds; closed after it
   zmq::socket_t socket{context, zmq::socket_type::xpub};
+  std::unique_ptr<detail::SocketWatch> watch;
   std::string endpoint;
   int subscribers = 0;
   uint64_t sent = 0, dropped = 0;
@@ -53,6 +56,14 @@ FramePublisher::FramePublisher(const std::string& endpoint, const PublisherOptio
     impl_->socket.set(zmq::sockopt::xpub_nodrop, 1);    // a full queue: EAGAIN, counted
     // At close, up to 2 s to hand the last frames to the network.
     impl_->socket.set(zmq::sockopt::linger, 2000);
+    if (o.curve) {
+      const auto log = o.log ? o.log : [](const std::string&) {};
+      impl_->zap = std::make_unique<detail::ZapHandler>(impl_->context, *o.curve,
+                                                        "--publish " + endpoint, log);
+      detail::make_curve_server(impl_->socket, *o.curve);
+      impl_->watch =
+          std::make_unique<detail::SocketWatch>(impl_->context, impl_->socket, "agent", log);
+    }
     impl_->socket.bind(endpoint);
     impl_->endpoint = impl_->socket.get(zmq::sockopt::last_endpoint);
   } catch (const zmq::error_t& e) {
@@ -102,10 +113,16 @@ uint64_t FramePublisher::sent() const {
 uint64_t FramePublisher::dropped() const {
   return impl_->dropped;
 }
+uint64_t FramePublisher::refused() const {
+  return impl_->zap ? impl_->zap->refused() : 0;
+}
 
 struct FrameSubscriber::Impl {
   zmq::context_t context{1};
   zmq::socket_t socket{context, zmq::socket_type::sub};
+  detail::LogQueue handshakes;                 // filled by watch's thread
+  std::unique_ptr<detail::SocketWatch> watch;  // with CURVE: its handshakes
+  std::vector<std::string> problems;
   std::string from;
   std::vector<LinkCameraStats> stats;
   std::map<std::string, size_t> index;                           // camera → stats
@@ -135,14 +152,21 @@ struct FrameSubscriber::Impl {
   }
 };
 
-FrameSubscriber::FrameSubscriber(const std::vector<std::string>& endpoints)
+FrameSubscriber::FrameSubscriber(const std::vector<std::string>& endpoints,
+                                 const std::optional<CurveKeys>& curve)
     : impl_(std::make_unique<Impl>()) {
   if (endpoints.empty()) throw Error("--subscribe: no endpoint given");
   impl_->socket.set(zmq::sockopt::rcvhwm, 300);
   impl_->socket.set(zmq::sockopt::linger, 0);
   impl_->socket.set(zmq::sockopt::subscribe, kFrameTopic);
+  if (curve)
+    impl_->watch = std::make_unique<detail::SocketWatch>(
+        impl_->context, impl_->socket, "server",
+        [q = &impl_->handshakes](const std::string& s) { q->push(s); });
   for (const std::string& e : endpoints) {
     try {
+      // The agent's key is taken at connect(): set for each endpoint.
+      if (curve) detail::make_curve_client(impl_->socket, client_for(*curve, e));
       impl_->socket.connect(e);
     } catch (const zmq::error_t& err) {
       throw Error("--subscribe " + e + ": " + err.what());
@@ -184,9 +208,18 @@ uint64_t FrameSubscriber::bad_messages() const {
 }
 
 std::vector<std::string> FrameSubscriber::take_events() {
+  link_problems();  // new handshake failures join the events
   std::vector<std::string> e;
   e.swap(impl_->events);
   return e;
+}
+
+std::vector<std::string> FrameSubscriber::link_problems() {
+  for (std::string& s : impl_->handshakes.take()) {
+    impl_->events.push_back(s);
+    impl_->problems.push_back(std::move(s));
+  }
+  return impl_->problems;
 }
 
 }  // namespace breathcam::net

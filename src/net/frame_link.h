@@ -5,11 +5,13 @@
 /// agent or a server that restarts is picked up again. ZeroMQ stays inside
 /// net/ (pimpl).
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "net/curve_keys.h"
 #include "net/frame_wire.h"
 
 namespace breathcam::net {
@@ -18,6 +20,13 @@ struct PublisherOptions {
   /// Frames queued for each subscriber before the agent drops frames rather
   /// than wait (ZeroMQ's send high-water mark): 2 s at 30 fps.
   int queue_frames = 60;
+  /// CURVE (docs/network.md, "Security"): the agent's keys; only the servers
+  /// in curve->authorized are let in (a ZAP handler), the frames encrypted.
+  /// nullopt: no encryption (loopback only; the command checks).
+  std::optional<CurveKeys> curve;
+  /// With curve: each server let in or refused, and each failed handshake,
+  /// as a sentence, called from another thread.
+  std::function<void(const std::string&)> log;
 };
 
 class FramePublisher {
@@ -40,6 +49,8 @@ class FramePublisher {
   bool send(const WireFrame& frame);
   uint64_t sent() const;
   uint64_t dropped() const;
+  /// Connections refused (with curve: a key not authorised).
+  uint64_t refused() const;
 
  private:
   struct Impl;
@@ -56,8 +67,10 @@ struct LinkCameraStats {
 
 class FrameSubscriber {
  public:
-  /// Connects to every endpoint (agents' --publish addresses).
-  explicit FrameSubscriber(const std::vector<std::string>& endpoints);
+  /// Connects to every endpoint (agents' --publish addresses). With curve,
+  /// encrypted, as a CURVE client of each agent (its key in known_agents).
+  explicit FrameSubscriber(const std::vector<std::string>& endpoints,
+                           const std::optional<CurveKeys>& curve = std::nullopt);
   ~FrameSubscriber();
   FrameSubscriber(const FrameSubscriber&) = delete;
   FrameSubscriber& operator=(const FrameSubscriber&) = delete;
@@ -71,6 +84,9 @@ class FrameSubscriber {
   /// What happened since the last call (frames lost, an agent restarted, a
   /// bad message), each a line naming the camera; cleared by the call.
   std::vector<std::string> take_events();
+  /// Every handshake that failed so far (an agent that refused this
+  /// server's key, or does not encrypt), one sentence per endpoint and kind.
+  std::vector<std::string> link_problems();
 
  private:
   struct Impl;

@@ -20,7 +20,7 @@ using Clock = std::chrono::steady_clock;
 class NetworkSource : public FrameSource {
  public:
   NetworkSource(const std::vector<std::string>& endpoints, const NetworkSourceOptions& o)
-      : sub_(endpoints), o_(o) {
+      : sub_(endpoints, o.curve), o_(o) {
     const size_t want = o.cameras > 0 ? static_cast<size_t>(o.cameras) : endpoints.size();
     const auto t0 = Clock::now();
     while (cameras_.size() < want && !stopped()) {
@@ -35,10 +35,12 @@ class NetworkSource : public FrameSource {
         throw Error("stopped while waiting for the capture agents (" +
                     std::to_string(cameras_.size()) + " of " + std::to_string(want) +
                     " cameras had sent a frame)");
+      const std::vector<std::string> problems = sub_.link_problems();
       throw Error(std::to_string(cameras_.size()) + " of " + std::to_string(want) +
                   " cameras sent a frame within " + std::to_string(static_cast<int>(o.wait_s)) +
                   " s" + (seen.empty() ? "" : " (" + seen + ")") + " on " + join(endpoints) +
-                  "; is every agent running (breathcam capture --publish …)?");
+                  (problems.empty() ? "; is every agent running (breathcam capture --publish …)?"
+                                    : "; " + join(problems)));
     }
     // Cameras in name order, whichever agent answered first: the same order
     // (and so the same reference camera) on every run.
@@ -166,6 +168,19 @@ class NetworkSource : public FrameSource {
       last_t_.push_back(-1e300);
     }
     const size_t c = it->second;
+    // A restarted agent's clock starts again: its estimates so far are of
+    // another clock. Measured again before its frames go on.
+    const auto run = runs_.find(f->camera);
+    if (run != runs_.end() && run->second != f->run && started_ && o_.server_clock)
+      reclock_.insert(f->camera);
+    runs_[f->camera] = f->run;
+    if (reclock_.count(f->camera) && !measure_again(f->camera)) {
+      if (unclocked_++ == 0)
+        warnings_.push_back(f->camera +
+                            ": its restarted agent's clock did not answer: its frames are "
+                            "dropped until it does");
+      return;
+    }
     Frame fr;
     fr.camera = static_cast<int>(c);
     fr.t_s = started_ && o_.server_clock ? to_server(f->camera, f->t_s) : f->t_s;
@@ -180,15 +195,39 @@ class NetworkSource : public FrameSource {
 
   // Asks every agent's clock; keeps the last 12 estimates of each camera.
   void measure_clocks(int exchanges, double timeout_s) {
-    for (const std::string& e : endpoints_) {
-      const std::optional<ClockOffset> o =
-          measure_clock_offset(clock_endpoint(e), exchanges, timeout_s, server_now);
-      if (!o) continue;
-      std::vector<ClockOffset>& v = clocks_[o->camera];
-      v.push_back(*o);
-      if (v.size() > 12) v.erase(v.begin());
-      lines_[o->camera] = fit(v);  // fitted once per measurement, not per frame
+    for (const std::string& e : endpoints_) measure_clock(e, exchanges, timeout_s);
+  }
+  void measure_clock(const std::string& e, int exchanges, double timeout_s) {
+    std::optional<CurveClient> curve;
+    if (o_.curve) curve = client_for(*o_.curve, e);
+    const std::optional<ClockOffset> o = measure_clock_offset(
+        clock_endpoint(e), exchanges, timeout_s, server_now, curve ? &*curve : nullptr);
+    if (!o || reclock_.count(o->camera)) return;  // a restarted agent's: measure_again's
+    endpoint_of_[o->camera] = e;
+    std::vector<ClockOffset>& v = clocks_[o->camera];
+    v.push_back(*o);
+    if (v.size() > 12) v.erase(v.begin());
+    lines_[o->camera] = fit(v);  // fitted once per measurement, not per frame
+  }
+  // A restarted agent's clock from scratch; false (the caller drops its
+  // frame) while it does not answer.
+  bool measure_again(const std::string& camera) {
+    // At most once a second: each try may wait 8 × 0.2 s for an answer.
+    if (const auto t = reclock_tried_.find(camera);
+        t != reclock_tried_.end() && seconds_since(t->second) < 1)
+      return false;
+    reclock_tried_[camera] = Clock::now();
+    reclock_.erase(camera);
+    clocks_.erase(camera);
+    lines_.erase(camera);
+    const auto e = endpoint_of_.find(camera);
+    if (e != endpoint_of_.end()) measure_clock(e->second, 8, 0.2);
+    if (lines_.count(camera)) {
+      warnings_.push_back(camera + ": its restarted agent's clock measured again");
+      return true;
     }
+    reclock_.insert(camera);
+    return false;
   }
 
   // offset(t) = a + b·t (t: server time), least squares through the estimates,
@@ -227,7 +266,12 @@ class NetworkSource : public FrameSource {
   NetworkSourceOptions o_;
   std::vector<std::string> endpoints_;
   std::map<std::string, std::vector<ClockOffset>> clocks_;
-  std::map<std::string, Line> lines_;  // fit(clocks_[camera])
+  std::map<std::string, Line> lines_;               // fit(clocks_[camera])
+  std::map<std::string, std::string> endpoint_of_;  // camera → its agent's endpoint
+  std::map<std::string, std::string> runs_;         // camera → its agent's run
+  std::set<std::string> reclock_;                   // restarted, clock not measured yet
+  std::map<std::string, Clock::time_point> reclock_tried_;
+  uint64_t unclocked_ = 0;  // frames dropped for that
   Clock::time_point last_clock_;
   std::vector<CameraInfo> cameras_;
   std::map<std::string, size_t> index_;

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "io/frame_source.h"
+#include "net/curve_keys.h"
 
 namespace breathcam::net {
 
@@ -24,6 +25,10 @@ struct NetworkSourceOptions {
   /// the last estimates for drift); false: the agents' own clocks.
   bool server_clock = false;
   double clock_refresh_s = 5;
+  /// CURVE (docs/network.md, "Security"): this server's keys, every
+  /// endpoint's agent in known_agents; frames and clock exchanges encrypted.
+  /// nullopt: none (loopback only; the command checks).
+  std::optional<CurveKeys> curve;
 };
 
 /// Connects to every endpoint and waits for each camera's first frame, which
@@ -33,7 +38,10 @@ struct NetworkSourceOptions {
 /// of the other cameras that may still be on their way; Frame::index counts
 /// each camera's frames given out. Frames lost on the way, an agent that
 /// restarted (and its frames at times already given out, skipped), and bad
-/// messages are in warnings(). Times are the agents' clocks.
+/// messages are in warnings(). Times are the agents' clocks, or with
+/// server_clock the server's; an agent that restarts has its clock measured
+/// again before its new frames are given out. When a camera never came, the
+/// Error names any agent that refused this server's keys.
 std::unique_ptr<FrameSource> open_network_source(const std::vector<std::string>& endpoints,
                                                  const NetworkSourceOptions& options = {});
 

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <thread>
@@ -287,4 +288,51 @@ TEST(NetworkSource, FramesOnTheServersClockFromAShiftedDriftingAgent) {
   ASSERT_EQ(c.size(), 1u);
   EXPECT_GE(c[0].clock_estimates, 3);
   EXPECT_NEAR(c[0].clock_offset_s, shift, 2e-3);
+}
+
+TEST(NetworkSource, ARestartedAgentsNewClockIsMeasuredAgain) {
+  // The agent's clock counts from its start, as a replaying capture's does:
+  // after the restart it reads 5 s less than before.
+  std::atomic<double> shift{100.0};
+  auto agent_now = [&] { return steady_s() + shift.load(); };
+  std::unique_ptr<FramePublisher> pub;
+  std::unique_ptr<ClockResponder> clock;
+  for (int attempt = 0; !clock && attempt < 20; ++attempt) {
+    pub = std::make_unique<FramePublisher>("tcp://127.0.0.1:*");
+    try {
+      clock = std::make_unique<ClockResponder>(clock_endpoint(pub->endpoint()), "cam0",
+                                               [&] { return std::optional(agent_now()); });
+    } catch (const Error&) {
+    }
+  }
+  ASSERT_TRUE(clock);
+  std::vector<double> sent_server_s;
+  std::thread agent([&] {
+    ASSERT_TRUE(pub->wait_for_subscriber(10));
+    for (uint64_t k = 0; k < 20; ++k) {
+      WireFrame f = test_frame(k % 10, false);
+      if (k >= 10) f.run = "run-b";
+      if (k == 10) shift = 95.0;  // the new run's clock
+      sent_server_s.push_back(steady_s());
+      f.t_s = agent_now();
+      pub->send(f);
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+  });
+  NetworkSourceOptions o;
+  o.idle_end_s = 1;
+  o.server_clock = true;
+  o.clock_refresh_s = 60;  // only the start's and the restart's measurements
+  std::unique_ptr<FrameSource> src = open_network_source({pub->endpoint()}, o);
+  std::vector<double> got;
+  while (std::optional<Frame> f = src->next()) got.push_back(f->t_s);
+  agent.join();
+  // Every frame, on both sides of the restart, at the time it left.
+  ASSERT_EQ(got.size(), sent_server_s.size());
+  for (size_t k = 0; k < got.size(); ++k) EXPECT_NEAR(got[k], sent_server_s[k], 2e-3) << k;
+  bool remeasured = false;
+  for (const std::string& w : src->warnings())
+    remeasured = remeasured || w == "cam0: its restarted agent's clock measured again";
+  EXPECT_TRUE(remeasured);
+  EXPECT_NEAR(network_counts(*src)[0].clock_offset_s, 95.0, 2e-3);
 }

@@ -5,6 +5,7 @@
 
 #include "app/commands.h"
 #include "app/frame_input.h"
+#include "app/network_flags.h"
 #include "app/stop_signal.h"
 #include "calib/calibrate.h"
 #include "io/board_file.h"
@@ -24,6 +25,7 @@ struct CalibrateArgs {
   std::vector<std::string> inputs;
   RecordingFlags recording;
   std::vector<std::string> subscribe;  // capture agents instead of inputs
+  std::string curve_keys;              // --subscribe: "" (loopback only) or the keys' folder
   double duration_s = 10;              // …and how long to take frames from them
   std::string board;
   std::string out;
@@ -45,6 +47,7 @@ void run(const CalibrateArgs& a) {
     no.duration_s = a.duration_s;
     no.idle_end_s = 2;
     no.stop = stop_requested;
+    no.curve = net::subscriber_keys(a.curve_keys, a.subscribe);
     source = net::open_network_source(a.subscribe, no);
     for (const std::string& e : a.subscribe) label += (label.empty() ? "" : " ") + e;
   } else {
@@ -121,6 +124,7 @@ void add_calibrate_command(CLI::App& app) {
                   "of them: the board on the mattress, IR (or colour) and depth");
   cmd->add_option("--subscribe", args->subscribe,
                   "Capture agents' endpoints instead (breathcam capture --publish; repeatable)");
+  add_curve_keys_flag(cmd, args->curve_keys, false);
   cmd->add_option("--duration", args->duration_s,
                   "--subscribe: seconds of frames to take from the agents")
       ->capture_default_str()

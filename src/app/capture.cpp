@@ -9,6 +9,7 @@
 
 #include "app/commands.h"
 #include "app/frame_input.h"
+#include "app/network_flags.h"
 #include "app/sim_source.h"
 #include "app/stop_signal.h"
 #include "io/error.h"
@@ -23,6 +24,8 @@ struct CaptureArgs {
   std::vector<std::string> inputs;
   RecordingFlags recording;
   std::string publish = "tcp://127.0.0.1:5555";
+  std::string curve_keys;   // "": no encryption (loopback only)
+  std::string camera_name;  // "": the source's name for the camera
   double duration_s = 0;
   double wait_subscriber_s = 30;
   int queue_frames = 60;
@@ -79,6 +82,7 @@ OneCamera open_camera(const CaptureArgs& a) {
   }
   o.camera = pick_camera(o.source->cameras(), camera, first);
   o.info = o.source->cameras()[o.camera];
+  if (!a.camera_name.empty()) o.info.name = a.camera_name;
   return o;
 }
 
@@ -91,9 +95,15 @@ std::string new_run_id() {
 
 void run(const CaptureArgs& a) {
   catch_stop_signals();
+  // Frames leave this computer encrypted or not at all (docs/network.md, "Security").
+  const std::optional<net::CurveKeys> keys = net::publisher_keys(a.curve_keys, a.publish);
   OneCamera cam = open_camera(a);
   net::PublisherOptions po;
   po.queue_frames = a.queue_frames;
+  po.curve = keys;
+  // Servers let in or refused, from the ZAP handlers' threads.
+  const auto log = [](const std::string& s) { std::fprintf(stderr, "capture: %s\n", s.c_str()); };
+  po.log = log;
   // The frames at --publish, the agent's clock at its port + 1 (for a port
   // of the system's choosing, one whose next port is free too).
   // (Declared before the responder, whose thread reads them until it ends.)
@@ -117,12 +127,17 @@ void run(const CaptureArgs& a) {
             return agent_clock(
                 t0 +
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count());
-          });
+          },
+          keys, log);
     } catch (const Error&) {
       if (!any_port || attempt >= 20) throw;
     }
   }
   net::FramePublisher& pub = *publisher;
+  if (keys)
+    std::fprintf(stderr, "capture: encrypted (CURVE, %s's pair); %zu server%s authorised (%s)\n",
+                 keys->name.c_str(), keys->authorized.size(),
+                 keys->authorized.size() == 1 ? "" : "s", (keys->dir + "/authorized").c_str());
   std::printf("capture: %s (%d×%d) on %s\n", cam.info.name.c_str(), cam.info.intrinsics.width,
               cam.info.intrinsics.height, pub.endpoint().c_str());
   std::fflush(stdout);
@@ -170,9 +185,10 @@ void run(const CaptureArgs& a) {
   }
   // Let the last frames leave before the socket closes.
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
-  std::printf("capture: %s: %llu frames sent, %llu dropped (a subscriber's queue full)%s\n",
+  std::printf("capture: %s: %llu frames sent, %llu dropped (a subscriber's queue full)%s%s\n",
               cam.info.name.c_str(), static_cast<unsigned long long>(pub.sent()),
               static_cast<unsigned long long>(pub.dropped()),
+              keys ? ("; " + std::to_string(pub.refused()) + " connections refused").c_str() : "",
               stop_requested() ? "; stopped by signal" : "");
 }
 
@@ -187,8 +203,12 @@ void add_capture_command(CLI::App& app) {
                   "sim:PRESET[/SESSION]#CAMERA (the simulator rendering live)")
       ->required();
   cmd->add_option("--publish", a->publish,
-                  "ZeroMQ endpoint to bind, e.g. tcp://127.0.0.1:5555 (port *: any)")
+                  "ZeroMQ endpoint to bind, e.g. tcp://127.0.0.1:5555 (port *: any; an address "
+                  "but loopback needs --curve-keys)")
       ->capture_default_str();
+  cmd->add_option("--camera-name", a->camera_name,
+                  "Send the camera under this name (default: the source's), e.g. to tell apart "
+                  "two sources' cam0");
   cmd->add_option("--duration", a->duration_s, "Stop after this many seconds of frames (0: all)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
@@ -210,6 +230,7 @@ void add_capture_command(CLI::App& app) {
   cmd->add_option("--clock-drift-ppm", a->clock_drift_ppm,
                   "Testing: the agent's clock runs this many parts per million fast")
       ->capture_default_str();
+  add_curve_keys_flag(cmd, a->curve_keys, true);
   add_recording_flags(cmd, a->recording);
   cmd->callback([a] { run(*a); });
 }

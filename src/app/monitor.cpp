@@ -15,6 +15,7 @@
 #include "app/commands.h"
 #include "app/dashboard.h"
 #include "app/frame_input.h"
+#include "app/network_flags.h"
 #include "app/pipeline.h"
 #include "app/sim_source.h"
 #include "app/stop_signal.h"
@@ -39,6 +40,7 @@ namespace {
 struct MonitorArgs {
   std::vector<std::string> inputs;     // a session, recordings, or sim:PRESET[/SESSION]
   std::vector<std::string> subscribe;  // or capture agents' endpoints
+  std::string curve_keys;              // --subscribe: "" (loopback only) or the keys' folder
   std::string clock = "server";        // --subscribe: whose clock the frames are put on
   RecordingFlags recording;
   std::string rig, out, events;
@@ -174,6 +176,7 @@ Opened open_source(const MonitorArgs& a, Dashboard* dash) {
     net::NetworkSourceOptions no;
     no.stop = stop_requested;
     no.server_clock = a.clock == "server";
+    no.curve = net::subscriber_keys(a.curve_keys, a.subscribe);
     std::shared_ptr<FrameSource> live = net::open_network_source(a.subscribe, no);
     for (const std::string& e : a.subscribe) o.label += (o.label.empty() ? "" : " ") + e;
     o.make_source = [live] { return std::make_unique<Continued>(live); };
@@ -470,6 +473,7 @@ void add_monitor_command(CLI::App& app) {
                   "computer's clock) or agent (the agents' own stamps)")
       ->capture_default_str()
       ->check(CLI::IsMember({"server", "agent"}));
+  add_curve_keys_flag(cmd, a->curve_keys, false);
   add_recording_flags(cmd, a->recording);
   cmd->add_option("--rig", a->rig, "Rig file (sim: sources without it calibrate in memory)");
   cmd->add_flag("--realtime", a->realtime,

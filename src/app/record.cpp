@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "app/commands.h"
+#include "app/network_flags.h"
 #include "app/stop_signal.h"
 #include "io/error.h"
 #include "io/session_appender.h"
@@ -19,6 +20,7 @@ namespace {
 
 struct RecordArgs {
   std::vector<std::string> subscribe;
+  std::string curve_keys;  // "": loopback only
   std::string out;
   int cameras = 0;  // 0: one per --subscribe
   double duration_s = 0;
@@ -44,6 +46,7 @@ void run(const RecordArgs& a) {
   no.duration_s = a.duration_s;
   no.stop = stop_requested;
   no.server_clock = a.clock == "server";
+  no.curve = net::subscriber_keys(a.curve_keys, a.subscribe);
   std::fprintf(stderr, "record: waiting for every camera's first frame on %zu endpoint%s…\n",
                a.subscribe.size(), a.subscribe.size() == 1 ? "" : "s");
   const std::unique_ptr<FrameSource> source = net::open_network_source(a.subscribe, no);
@@ -157,6 +160,7 @@ void add_record_command(CLI::App& app) {
   cmd->add_option("--subscribe", a->subscribe,
                   "An agent's endpoint, e.g. tcp://127.0.0.1:5555 (repeatable, one per agent)")
       ->required();
+  add_curve_keys_flag(cmd, a->curve_keys, false);
   cmd->add_option("-o,--out", a->out, "Session folder to write")->required();
   cmd->add_option("--cameras", a->cameras,
                   "Cameras to wait for before writing (default: one per --subscribe)")

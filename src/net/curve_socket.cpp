@@ -104,11 +104,12 @@ void make_curve_client(zmq::socket_t& socket, const CurveClient& client) {
   socket.set(zmq::sockopt::curve_secretkey, client.own.secret_key);
 }
 
-SocketWatch::SocketWatch(zmq::context_t& context, zmq::socket_t& socket, std::string role,
+SocketWatch::SocketWatch(zmq::context_t& context, zmq::socket_t& socket, bool agent, bool curve,
                          LogFn log)
     : watched_(socket),
       pair_(context, zmq::socket_type::pair),
-      role_(std::move(role)),
+      agent_(agent),
+      curve_(curve),
       log_(std::move(log)) {
   static std::atomic<int> count{0};
   const std::string address = "inproc://breathcam.watch." + std::to_string(count++);
@@ -146,22 +147,28 @@ void SocketWatch::watch() {
 }
 
 void SocketWatch::handle(uint16_t event, uint32_t value, const std::string& endpoint) {
-  const bool server = role_ == "server";
   std::string s;
   if (event == ZMQ_EVENT_HANDSHAKE_FAILED_AUTH) {
-    s = server ? endpoint + ": the agent refused this server (ZAP status " + std::to_string(value) +
-                     "): its --curve-keys folder's authorized/ lacks this server's NAME.key"
-               : endpoint + ": a server refused (ZAP status " + std::to_string(value) + ")";
+    if (agent_) return;  // its ZAP handler has said whom it refused, and why
+    s = endpoint + ": the agent refused this server (ZAP status " + std::to_string(value) +
+        "): its --curve-keys folder's authorized/ lacks this server's NAME.key";
   } else if (event == ZMQ_EVENT_HANDSHAKE_FAILED_PROTOCOL &&
              value == ZMQ_PROTOCOL_ERROR_ZMTP_MECHANISM_MISMATCH) {
-    s = server ? endpoint + ": the agent does not encrypt (it runs without --curve-keys): refused"
-               : endpoint + ": refused a server that does not encrypt (no --curve-keys)";
+    s = agent_   ? endpoint + ": refused a server that does not encrypt (no --curve-keys)"
+        : curve_ ? endpoint + ": the agent does not encrypt (it runs without --curve-keys): refused"
+                 : endpoint +
+                       ": the agent encrypts (CURVE): give --curve-keys DIR, its key in "
+                       "DIR/known_agents";
   } else if (event == ZMQ_EVENT_HANDSHAKE_FAILED_PROTOCOL) {
     s = endpoint + ": CURVE handshake failed (protocol error " + hex(value) + ")" +
-        (server ? ": is known_agents' key for it that agent's public key?"
-                : ": a server without this agent's public key?");
+        (agent_ ? ": a server without this agent's public key?"
+                : ": is known_agents' key for it that agent's public key?");
   } else if (event == ZMQ_EVENT_HANDSHAKE_FAILED_NO_DETAIL) {
-    s = endpoint + ": handshake failed (" + zmq_strerror(static_cast<int>(value)) + ")";
+    // The other side gave up first (it saw the mismatch itself, say).
+    s = endpoint + ": a handshake broke off (" + zmq_strerror(static_cast<int>(value)) + ")" +
+        (agent_   ? ": a server without --curve-keys, or without this agent's public key?"
+         : curve_ ? ": does the agent encrypt, with the key known_agents gives for it?"
+                  : ": does the agent encrypt (then give --curve-keys)?");
   } else {
     return;
   }

@@ -56,12 +56,12 @@ void make_curve_client(zmq::socket_t& socket, const CurveClient& client);
 
 /// Watches `socket`'s handshakes (a ZeroMQ socket monitor, read by a thread
 /// of its own): each kind of failure on an endpoint as a sentence naming
-/// the endpoint, passed to log once. `role` says which side
-/// this is ("agent", "server") for the advice in the sentence. Destroyed
-/// before the socket.
+/// the endpoint, passed to log once. `agent`: this is an agent's socket
+/// (else a server's), `curve`: with CURVE keys, for the advice in the
+/// sentence. Destroyed before the socket.
 class SocketWatch {
  public:
-  SocketWatch(zmq::context_t& context, zmq::socket_t& socket, std::string role, LogFn log);
+  SocketWatch(zmq::context_t& context, zmq::socket_t& socket, bool agent, bool curve, LogFn log);
   ~SocketWatch();
   SocketWatch(const SocketWatch&) = delete;
   SocketWatch& operator=(const SocketWatch&) = delete;
@@ -71,7 +71,7 @@ class SocketWatch {
   void handle(uint16_t event, uint32_t value, const std::string& endpoint);
   zmq::socket_t& watched_;
   zmq::socket_t pair_;
-  std::string role_;
+  bool agent_, curve_;
   LogFn log_;
   std::set<std::string> told_;
   std::atomic<bool> done_{false};

@@ -62,7 +62,7 @@ FramePublisher::FramePublisher(const std::string& endpoint, const PublisherOptio
                                                         "--publish " + endpoint, log);
       detail::make_curve_server(impl_->socket, *o.curve);
       impl_->watch =
-          std::make_unique<detail::SocketWatch>(impl_->context, impl_->socket, "agent", log);
+          std::make_unique<detail::SocketWatch>(impl_->context, impl_->socket, true, true, log);
     }
     impl_->socket.bind(endpoint);
     impl_->endpoint = impl_->socket.get(zmq::sockopt::last_endpoint);
@@ -82,9 +82,9 @@ int FramePublisher::subscribers() {
   return impl_->subscribers;
 }
 
-bool FramePublisher::wait_for_subscriber(double timeout_s) {
+bool FramePublisher::wait_for_subscriber(double timeout_s, int count) {
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-  while (subscribers() <= 0) {
+  while (subscribers() < std::max(1, count)) {
     const auto left = end - std::chrono::steady_clock::now();
     if (left <= std::chrono::steady_clock::duration::zero()) return false;
     impl_->read_subscriptions(static_cast<int>(std::min<int64_t>(
@@ -121,7 +121,7 @@ struct FrameSubscriber::Impl {
   zmq::context_t context{1};
   zmq::socket_t socket{context, zmq::socket_type::sub};
   detail::LogQueue handshakes;                 // filled by watch's thread
-  std::unique_ptr<detail::SocketWatch> watch;  // with CURVE: its handshakes
+  std::unique_ptr<detail::SocketWatch> watch;  // failed handshakes, told
   std::vector<std::string> problems;
   std::string from;
   std::vector<LinkCameraStats> stats;
@@ -159,10 +159,9 @@ FrameSubscriber::FrameSubscriber(const std::vector<std::string>& endpoints,
   impl_->socket.set(zmq::sockopt::rcvhwm, 300);
   impl_->socket.set(zmq::sockopt::linger, 0);
   impl_->socket.set(zmq::sockopt::subscribe, kFrameTopic);
-  if (curve)
-    impl_->watch = std::make_unique<detail::SocketWatch>(
-        impl_->context, impl_->socket, "server",
-        [q = &impl_->handshakes](const std::string& s) { q->push(s); });
+  impl_->watch = std::make_unique<detail::SocketWatch>(
+      impl_->context, impl_->socket, false, curve.has_value(),
+      [q = &impl_->handshakes](const std::string& s) { q->push(s); });
   for (const std::string& e : endpoints) {
     try {
       // The agent's key is taken at connect(): set for each endpoint.

@@ -42,8 +42,8 @@ class FramePublisher {
   std::string endpoint() const;
   /// Subscribers connected now.
   int subscribers();
-  /// Waits up to timeout_s for a first subscriber; true when one is there.
-  bool wait_for_subscriber(double timeout_s);
+  /// Waits up to timeout_s for `count` subscribers; true when they are there.
+  bool wait_for_subscriber(double timeout_s, int count = 1);
   /// Sends without ever blocking the caller: false (and counted) when a
   /// subscriber's queue is full and the frame was dropped.
   bool send(const WireFrame& frame);

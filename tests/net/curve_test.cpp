@@ -4,7 +4,9 @@
 
 #include <chrono>
 #include <filesystem>
+#include <functional>
 #include <mutex>
+#include <tuple>
 
 #include "io/error.h"
 #include "net/clock_sync.h"
@@ -99,6 +101,17 @@ std::unique_ptr<FramePublisher> curve_agent(const std::string& dir, Log& log) {
 void know_agent(const KeyFolders& rig, const std::string& endpoint, const std::string& key) {
   test::write_text(rig.server_dir + "/known_agents", endpoint + " " + key + "\n");
 }
+
+// An agent with keys on a port of its own, in the server's known_agents.
+struct KeyedAgent {
+  KeyFolders rig;
+  Log log;
+  std::unique_ptr<FramePublisher> pub;
+  KeyedAgent(const test::TempDir& t, bool authorise_server)
+      : rig(t, "tcp://127.0.0.1:1", authorise_server), pub(curve_agent(rig.agent_dir, log)) {
+    know_agent(rig, pub->endpoint(), rig.agent.public_key);
+  }
+};
 
 }  // namespace
 
@@ -195,10 +208,8 @@ TEST(CurveKeys, OnlyLoopbackGoesWithoutKeys) {
 
 TEST(CurveLink, AnAuthorisedServerGetsEveryFrameEncrypted) {
   test::TempDir t;
-  KeyFolders rig(t, "tcp://127.0.0.1:1");
-  Log log;
-  const auto pub = curve_agent(rig.agent_dir, log);
-  know_agent(rig, pub->endpoint(), rig.agent.public_key);
+  KeyedAgent a(t, true);
+  const auto& [rig, log, pub] = std::tie(a.rig, a.log, a.pub);
   FrameSubscriber sub({pub->endpoint()}, subscriber_keys(rig.server_dir, {pub->endpoint()}));
   ASSERT_TRUE(pub->wait_for_subscriber(10));
   for (uint64_t s = 0; s < 5; ++s) EXPECT_TRUE(pub->send(small_frame(s)));
@@ -216,10 +227,8 @@ TEST(CurveLink, AnAuthorisedServerGetsEveryFrameEncrypted) {
 
 TEST(CurveLink, AnUnauthorisedServerGetsNothingAndBothSidesSaySo) {
   test::TempDir t;
-  KeyFolders rig(t, "tcp://127.0.0.1:1", /*authorise_server=*/false);
-  Log log;
-  const auto pub = curve_agent(rig.agent_dir, log);
-  know_agent(rig, pub->endpoint(), rig.agent.public_key);
+  KeyedAgent a(t, /*authorise_server=*/false);
+  const auto& [rig, log, pub] = std::tie(a.rig, a.log, a.pub);
   FrameSubscriber sub({pub->endpoint()}, subscriber_keys(rig.server_dir, {pub->endpoint()}));
   EXPECT_FALSE(pub->wait_for_subscriber(1));
   pub->send(small_frame(0));
@@ -248,7 +257,9 @@ TEST(CurveLink, AWrongAgentKeyOrNoKeysGetNothing) {
   pub->send(small_frame(0));
   EXPECT_FALSE(wrong.receive(0.3));
   EXPECT_FALSE(plain.receive(0.3));
-  EXPECT_TRUE(log.has("refused a server that does not encrypt")) << log.lines.size();
+  // Which side sees the mechanisms differ first is a race: the agent says one or the other.
+  EXPECT_TRUE(log.has("refused a server that does not encrypt") ||
+              log.has("a handshake broke off"));
   EXPECT_TRUE(log.has("CURVE handshake failed"));
   // And a server with keys at an agent without: told the agent does not encrypt.
   FramePublisher open_pub("tcp://127.0.0.1:*");
@@ -284,10 +295,8 @@ TEST(CurveLink, TheClockAnswersAuthorisedServersOnly) {
 
 TEST(CurveLink, ARefusedServerIsToldWhyWhenNoCameraCame) {
   test::TempDir t;
-  KeyFolders rig(t, "tcp://127.0.0.1:1", /*authorise_server=*/false);
-  Log log;
-  const auto pub = curve_agent(rig.agent_dir, log);
-  know_agent(rig, pub->endpoint(), rig.agent.public_key);
+  KeyedAgent a(t, /*authorise_server=*/false);
+  const auto& [rig, log, pub] = std::tie(a.rig, a.log, a.pub);
   NetworkSourceOptions o;
   o.wait_s = 1;
   o.curve = subscriber_keys(rig.server_dir, {pub->endpoint()});

@@ -5,6 +5,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <thread>
 
 #include "io/error.h"
@@ -227,6 +228,56 @@ namespace {
 double steady_s() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
+
+// An agent at PORT (frames) and PORT + 1 (its clock, reading now()), as capture binds them.
+struct ClockedAgent {
+  std::unique_ptr<FramePublisher> pub;
+  std::unique_ptr<ClockResponder> clock;
+};
+ClockedAgent clocked_agent(const std::function<double()>& now) {
+  ClockedAgent a;
+  for (int attempt = 0; !a.clock && attempt < 20; ++attempt) {
+    a.pub = std::make_unique<FramePublisher>("tcp://127.0.0.1:*");
+    try {
+      a.clock = std::make_unique<ClockResponder>(clock_endpoint(a.pub->endpoint()), "cam0",
+                                                 [now] { return std::optional(now()); });
+    } catch (const Error&) {
+    }
+  }
+  return a;
+}
+
+// Frames 0, 1, … from a thread every period_ms, each stamped by now() after
+// before(k, frame) (a new run, a clock step), into a network source on the
+// server's clock: when each left (the server's clock), and the times given out.
+struct ServerClockRun {
+  std::vector<double> sent_s, got_s;
+  std::unique_ptr<FrameSource> source;
+};
+ServerClockRun run_on_server_clock(const ClockedAgent& a, const std::function<double()>& now,
+                                   int frames, int period_ms, double refresh_s,
+                                   const std::function<void(uint64_t, WireFrame&)>& before) {
+  ServerClockRun r;
+  std::thread agent([&] {
+    ASSERT_TRUE(a.pub->wait_for_subscriber(10));
+    for (uint64_t k = 0; k < static_cast<uint64_t>(frames); ++k) {
+      WireFrame f = test_frame(k, false);
+      before(k, f);
+      r.sent_s.push_back(steady_s());
+      f.t_s = now();
+      a.pub->send(f);
+      std::this_thread::sleep_for(std::chrono::milliseconds(period_ms));
+    }
+  });
+  NetworkSourceOptions o;
+  o.idle_end_s = 1;
+  o.server_clock = true;
+  o.clock_refresh_s = refresh_s;
+  r.source = open_network_source({a.pub->endpoint()}, o);
+  while (std::optional<Frame> f = r.source->next()) r.got_s.push_back(f->t_s);
+  agent.join();
+  return r;
+}
 }  // namespace
 
 TEST(ClockSync, AShiftedDriftingAgentClockIsMeasuredWithin2ms) {
@@ -251,40 +302,13 @@ TEST(ClockSync, AShiftedDriftingAgentClockIsMeasuredWithin2ms) {
 TEST(NetworkSource, FramesOnTheServersClockFromAShiftedDriftingAgent) {
   const double shift = 0.25, drift = 100e-6, origin = steady_s();
   auto agent_now = [&] { return origin + shift + (steady_s() - origin) * (1 + drift); };
-  // An agent at PORT (frames) and PORT + 1 (its clock), as capture binds them.
-  std::unique_ptr<FramePublisher> pub;
-  std::unique_ptr<ClockResponder> clock;
-  for (int attempt = 0; !clock && attempt < 20; ++attempt) {
-    pub = std::make_unique<FramePublisher>("tcp://127.0.0.1:*");
-    try {
-      clock = std::make_unique<ClockResponder>(clock_endpoint(pub->endpoint()), "cam0",
-                                               [&] { return std::optional(agent_now()); });
-    } catch (const Error&) {
-    }
-  }
-  ASSERT_TRUE(clock);
-  std::vector<double> sent_server_s;  // when each frame left, on the server's clock
-  std::thread agent([&] {
-    ASSERT_TRUE(pub->wait_for_subscriber(10));
-    for (uint64_t k = 0; k < 30; ++k) {
-      WireFrame f = test_frame(k, false);
-      sent_server_s.push_back(steady_s());
-      f.t_s = agent_now();
-      pub->send(f);
-      std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    }
-  });
-  NetworkSourceOptions o;
-  o.idle_end_s = 1;
-  o.server_clock = true;
-  o.clock_refresh_s = 0.5;
-  std::unique_ptr<FrameSource> src = open_network_source({pub->endpoint()}, o);
-  std::vector<double> got;
-  while (std::optional<Frame> f = src->next()) got.push_back(f->t_s);
-  agent.join();
-  ASSERT_EQ(got.size(), sent_server_s.size());
-  for (size_t k = 0; k < got.size(); ++k) EXPECT_NEAR(got[k], sent_server_s[k], 2e-3) << k;
-  const std::vector<NetworkCameraCount> c = network_counts(*src);
+  const ClockedAgent a = clocked_agent(agent_now);
+  ASSERT_TRUE(a.clock);
+  const ServerClockRun r =
+      run_on_server_clock(a, agent_now, 30, 100, 0.5, [](uint64_t, WireFrame&) {});
+  ASSERT_EQ(r.got_s.size(), r.sent_s.size());
+  for (size_t k = 0; k < r.got_s.size(); ++k) EXPECT_NEAR(r.got_s[k], r.sent_s[k], 2e-3) << k;
+  const std::vector<NetworkCameraCount> c = network_counts(*r.source);
   ASSERT_EQ(c.size(), 1u);
   EXPECT_GE(c[0].clock_estimates, 3);
   EXPECT_NEAR(c[0].clock_offset_s, shift, 2e-3);
@@ -295,41 +319,19 @@ TEST(NetworkSource, ARestartedAgentsNewClockIsMeasuredAgain) {
   // after the restart it reads 5 s less than before.
   std::atomic<double> shift{100.0};
   auto agent_now = [&] { return steady_s() + shift.load(); };
-  std::unique_ptr<FramePublisher> pub;
-  std::unique_ptr<ClockResponder> clock;
-  for (int attempt = 0; !clock && attempt < 20; ++attempt) {
-    pub = std::make_unique<FramePublisher>("tcp://127.0.0.1:*");
-    try {
-      clock = std::make_unique<ClockResponder>(clock_endpoint(pub->endpoint()), "cam0",
-                                               [&] { return std::optional(agent_now()); });
-    } catch (const Error&) {
-    }
-  }
-  ASSERT_TRUE(clock);
-  std::vector<double> sent_server_s;
-  std::thread agent([&] {
-    ASSERT_TRUE(pub->wait_for_subscriber(10));
-    for (uint64_t k = 0; k < 20; ++k) {
-      WireFrame f = test_frame(k % 10, false);
-      if (k >= 10) f.run = "run-b";
-      if (k == 10) shift = 95.0;  // the new run's clock
-      sent_server_s.push_back(steady_s());
-      f.t_s = agent_now();
-      pub->send(f);
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    }
-  });
-  NetworkSourceOptions o;
-  o.idle_end_s = 1;
-  o.server_clock = true;
-  o.clock_refresh_s = 60;  // only the start's and the restart's measurements
-  std::unique_ptr<FrameSource> src = open_network_source({pub->endpoint()}, o);
-  std::vector<double> got;
-  while (std::optional<Frame> f = src->next()) got.push_back(f->t_s);
-  agent.join();
+  const ClockedAgent a = clocked_agent(agent_now);
+  ASSERT_TRUE(a.clock);
+  // Refreshed only after a minute: only the start's and the restart's measurements count.
+  const ServerClockRun r =
+      run_on_server_clock(a, agent_now, 20, 50, 60, [&](uint64_t k, WireFrame& f) {
+        f.seq = k % 10;
+        if (k >= 10) f.run = "run-b";
+        if (k == 10) shift = 95.0;  // the new run's clock
+      });
   // Every frame, on both sides of the restart, at the time it left.
-  ASSERT_EQ(got.size(), sent_server_s.size());
-  for (size_t k = 0; k < got.size(); ++k) EXPECT_NEAR(got[k], sent_server_s[k], 2e-3) << k;
+  ASSERT_EQ(r.got_s.size(), r.sent_s.size());
+  for (size_t k = 0; k < r.got_s.size(); ++k) EXPECT_NEAR(r.got_s[k], r.sent_s[k], 2e-3) << k;
+  const FrameSource* src = r.source.get();
   bool remeasured = false;
   for (const std::string& w : src->warnings())
     remeasured = remeasured || w == "cam0: its restarted agent's clock measured again";

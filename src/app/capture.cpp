@@ -28,6 +28,7 @@ struct CaptureArgs {
   std::string camera_name;  // "": the source's name for the camera
   double duration_s = 0;
   double wait_subscriber_s = 30;
+  int subscribers = 1;  // servers to wait for
   int queue_frames = 60;
   // sim: sources
   double sim_duration_s = 60;
@@ -141,10 +142,12 @@ void run(const CaptureArgs& a) {
   std::printf("capture: %s (%d×%d) on %s\n", cam.info.name.c_str(), cam.info.intrinsics.width,
               cam.info.intrinsics.height, pub.endpoint().c_str());
   std::fflush(stdout);
-  if (a.wait_subscriber_s > 0 && !pub.wait_for_subscriber(a.wait_subscriber_s) && !stop_requested())
+  if (a.wait_subscriber_s > 0 && !pub.wait_for_subscriber(a.wait_subscriber_s, a.subscribers) &&
+      !stop_requested())
     std::fprintf(stderr,
-                 "capture: warning: no subscriber after %.0f s; sending anyway (frames nobody "
-                 "receives are gone)\n",
+                 "capture: warning: %d of %d subscriber%s after %.0f s; sending anyway (frames "
+                 "nobody receives are gone)\n",
+                 pub.subscribers(), a.subscribers, a.subscribers == 1 ? "" : "s",
                  a.wait_subscriber_s);
   const std::string run_id = new_run_id();
   wall0 = std::chrono::steady_clock::now();
@@ -188,7 +191,10 @@ void run(const CaptureArgs& a) {
   std::printf("capture: %s: %llu frames sent, %llu dropped (a subscriber's queue full)%s%s\n",
               cam.info.name.c_str(), static_cast<unsigned long long>(pub.sent()),
               static_cast<unsigned long long>(pub.dropped()),
-              keys ? ("; " + std::to_string(pub.refused()) + " connections refused").c_str() : "",
+              keys ? ("; " + std::to_string(pub.refused()) + " connection" +
+                      (pub.refused() == 1 ? "" : "s") + " refused")
+                         .c_str()
+                   : "",
               stop_requested() ? "; stopped by signal" : "");
 }
 
@@ -216,6 +222,10 @@ void add_capture_command(CLI::App& app) {
                   "Wait this long for a server before sending, s (0: start at once)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--subscribers", a->subscribers,
+                  "How many servers --wait-subscriber waits for (a record and a monitor: 2)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 64));
   cmd->add_option("--queue-frames", a->queue_frames,
                   "Frames queued for a slow server before frames are dropped")
       ->capture_default_str()

@@ -4,7 +4,8 @@
 set -uo pipefail
 bin=$1
 dir=$(mktemp -d)
-trap 'rm -rf "$dir"' EXIT
+# Background agents and servers are stopped whatever happens (the test's own jobs only).
+trap 'kill $(jobs -p) 2>/dev/null; wait 2>/dev/null; rm -rf "$dir"' EXIT
 fail=0
 check() {  # check NAME EXPECTED_RC PATTERN -- command…   (EXPECTED_RC "nonzero": any failure)
   local name=$1 want=$2 pattern=$3
@@ -115,19 +116,7 @@ grep -q '"type":"breath"' "$dir/mon-m/events.jsonl" && grep -q '"type":"summary"
 # Capture agents on loopback (docs/network.md): each replays one camera at its recorded pace on a
 # port of its own choosing; record writes what arrives as a session, monitor processes it live.
 # Both must give what the session folder gives, to the byte.
-start_agent() {  # start_agent NAME SOURCE…: runs capture in the background, sets $port_NAME, $pid_NAME
-  local name=$1
-  shift
-  "$bin" capture "$@" --publish 'tcp://127.0.0.1:*' > "$dir/agent-$name.txt" 2>&1 &
-  eval "pid_$name=$!"
-  local p=""
-  for _ in $(seq 100); do
-    p=$(sed -n 's|.* on tcp://127.0.0.1:\([0-9]*\)$|\1|p' "$dir/agent-$name.txt")
-    [ -n "$p" ] && break
-    sleep 0.1
-  done
-  eval "port_$name=$p"
-}
+source "$(dirname "$0")/agents.sh"  # start_agent
 start_agent a "$dir/mon/exp10#cam0"
 start_agent b "$dir/mon/exp10#cam1"
 check record-agents 0 "cam1: 120 frames written, 120 received, 0 lost" -- "$bin" record --subscribe tcp://127.0.0.1:$port_a --subscribe tcp://127.0.0.1:$port_b --clock agent --idle-stop 2 -o "$dir/net-rec"
@@ -188,8 +177,91 @@ wait $pid_k $pid_l
 cmp -s "$dir/mon-p/volume.csv" "$dir/net-kill-p/volume.csv" && echo "ok   record-resumed-equals-session" || { echo "FAIL record-resumed-equals-session"; for c in cam0 cam1; do diff "$dir/mon/exp10/$c/depth.txt" "$dir/net-kill/$c/depth.txt" | head -4; done; fail=1; }
 check record-in-use 1 "exists and is not an empty folder (continue it with --resume" -- "$bin" record --subscribe tcp://127.0.0.1:9 --wait 1 -o "$dir/net-kill"
 check record-resume-not-a-session 1 "cannot resume: not a session" -- "$bin" record --subscribe tcp://127.0.0.1:9 --wait 1 --resume -o "$dir/net-none2"
+# Security (docs/network.md): any address but loopback needs CURVE keys (breathcam keys); an
+# agent lets in only the servers its folder's authorized/ names, and logs whom it refused.
+check keys 0 "wrote $dir/keys-a/cam0.key (public: give it to the other side)" -- "$bin" keys -o "$dir/keys-a" --name cam0
+"$bin" keys -o "$dir/keys-a1" --name cam1 > /dev/null && "$bin" keys -o "$dir/keys-s" --name server > /dev/null && "$bin" keys -o "$dir/keys-x" --name stranger > /dev/null
+check keys-no-overwrite 1 "cam0.key: exists: pass --force to replace the key pair" -- "$bin" keys -o "$dir/keys-a" --name cam0
+[ "$(stat -c %a "$dir/keys-a/cam0.key_secret")" = 600 ] && [ "$(wc -c < "$dir/keys-a/cam0.key")" = 41 ] && echo "ok   keys-files" || { echo "FAIL keys-files"; ls -l "$dir/keys-a"; fail=1; }
+check capture-public-needs-keys 1 "publish tcp://0.0.0.0:5555: not a loopback address, and frames must not cross a network in the clear: give --curve-keys DIR" -- "$bin" capture "$dir/mon/exp10#cam0" --publish tcp://0.0.0.0:5555
+check record-public-needs-keys 1 "subscribe tcp://192.0.2.1:5555: not a loopback address" -- "$bin" record --subscribe tcp://192.0.2.1:5555 -o "$dir/net-x"
+check monitor-public-needs-keys 1 "subscribe tcp://192.0.2.1:5555: not a loopback address" -- "$bin" monitor --subscribe tcp://192.0.2.1:5555 --rig "$dir/mon/exp10/truth/rig.json"
+check calibrate-public-needs-keys 1 "subscribe tcp://192.0.2.1:5555: not a loopback address" -- "$bin" calibrate --subscribe tcp://192.0.2.1:5555 --board "$dir/sim/board.json" -o "$dir/rig-x.json"
+[ ! -e "$dir/net-x" ] && echo "ok   public-no-partial" || { echo "FAIL public-no-partial"; fail=1; }
+check capture-keys-none-authorised 1 "authorized: no server's public key" -- "$bin" capture "$dir/mon/exp10#cam0" --publish 'tcp://127.0.0.1:*' --curve-keys "$dir/keys-a"
+for a in keys-a keys-a1; do mkdir -p "$dir/$a/authorized" && cp "$dir/keys-s/server.key" "$dir/$a/authorized/"; done
+start_agent s "$dir/mon/exp10#cam0" --curve-keys "$dir/keys-a"
+start_agent t "$dir/mon/exp10#cam1" --curve-keys "$dir/keys-a1"
+check record-curve-unknown-agent 1 "known_agents: has no key for tcp://127.0.0.1:$port_s" -- "$bin" record --subscribe tcp://127.0.0.1:$port_s --curve-keys "$dir/keys-s" -o "$dir/net-x"
+printf '# the capture agents\ntcp://127.0.0.1:%s %s\ntcp://127.0.0.1:%s %s\n' $port_s "$(cat "$dir/keys-a/cam0.key")" $port_t "$(cat "$dir/keys-a1/cam1.key")" > "$dir/keys-s/known_agents"
+# Frames and clock exchanges both encrypted: the server's clock needs the agents' clocks answering.
+check record-curve 0 "cam1: 120 frames written, 120 received, 0 lost, 1 agent run; clock " -- "$bin" record --subscribe tcp://127.0.0.1:$port_s --subscribe tcp://127.0.0.1:$port_t --curve-keys "$dir/keys-s" --idle-stop 2 -o "$dir/net-curve"
+wait $pid_s $pid_t
+grep -q "capture: --publish tcp://127.0.0.1:\*: a server at 127.0.0.1 let in ($dir/keys-a/authorized/server.key)" "$dir/agent-s.txt" && grep -q "cam0: 120 frames sent, 0 dropped (a subscriber's queue full); 0 connections refused" "$dir/agent-s.txt" && echo "ok   capture-curve-let-in" || { echo "FAIL capture-curve-let-in"; cat "$dir/agent-s.txt"; fail=1; }
+check process-curve 0 "RR  [34][0-9]\." -- "$bin" process "$dir/net-curve" --rig "$dir/mon/exp10/truth/rig.json" --roi $roi10 -o "$dir/net-curve-p"
+# A server whose key the agent does not hold, and one without keys: no frame, and both sides say why.
+start_agent u "$dir/mon/exp10#cam0" --curve-keys "$dir/keys-a"
+printf 'tcp://127.0.0.1:%s %s\n' $port_u "$(cat "$dir/keys-a/cam0.key")" > "$dir/keys-x/known_agents"
+check record-curve-refused 1 "0 of 1 cameras sent a frame within 2 s on tcp://127.0.0.1:$port_u; tcp://127.0.0.1:$port_u: the agent refused this server (ZAP status 400)" -- "$bin" record --subscribe tcp://127.0.0.1:$port_u --curve-keys "$dir/keys-x" --wait 2 -o "$dir/net-x"
+check record-plain-at-curve-agent 1 "0 of 1 cameras sent a frame within 2 s on tcp://127.0.0.1:$port_u; tcp://127.0.0.1:$port_u: \(the agent encrypts (CURVE): give --curve-keys\|a handshake broke off\)" -- "$bin" record --subscribe tcp://127.0.0.1:$port_u --wait 2 -o "$dir/net-x"
+kill -TERM $pid_u
+wait $pid_u
+grep -qF "refused a server at 127.0.0.1: its public key $(cat "$dir/keys-x/stranger.key") is not in $dir/keys-a/authorized/" "$dir/agent-u.txt" && grep -q "refused a server that does not encrypt (no --curve-keys)\|a handshake broke off (.*): a server without --curve-keys" "$dir/agent-u.txt" && grep -q "cam0: 0 frames sent, .*; [1-9][0-9]* connections\? refused; stopped by signal" "$dir/agent-u.txt" && echo "ok   capture-curve-refusals-logged" || { echo "FAIL capture-curve-refusals-logged"; cat "$dir/agent-u.txt"; fail=1; }
+[ ! -e "$dir/net-x" ] && echo "ok   refused-no-partial" || { echo "FAIL refused-no-partial"; fail=1; }
+# An agent killed (SIGKILL) mid-run and started again on the same port is picked up without
+# restarting the servers: the monitor raises camera_lost and clears it, and a record taken at the
+# same time holds both runs' frames, none lost within a run, as a valid session. (Killed after 45
+# frames: the monitor's heightfield holds its first 30 frames a camera to choose their field order,
+# and a camera lost and back within them is not seen to stop.)
+# (The agents wait for both servers before they send, so that both see every frame.)
+start_agent v "$dir/mon/exp10#cam0" --subscribers 2
+start_agent w "$dir/mon/exp10#cam1" --subscribers 2
+"$bin" monitor --subscribe tcp://127.0.0.1:$port_v --subscribe tcp://127.0.0.1:$port_w --rig "$dir/mon/exp10/truth/rig.json" --roi $roi10 --events "$dir/restart.jsonl" > "$dir/restart-m.txt" 2>&1 &
+pid_m=$!
+"$bin" record --subscribe tcp://127.0.0.1:$port_v --subscribe tcp://127.0.0.1:$port_w --idle-stop 3 -o "$dir/net-restart" > "$dir/restart-r.txt" 2>&1 &
+pid_r=$!
+for _ in $(seq 400); do n=$(grep -c png "$dir/net-restart/cam1/depth.txt" 2>/dev/null); [ "${n:-0}" -ge 45 ] && break; sleep 0.05; done
+kill -KILL $pid_w
+wait $pid_w 2>/dev/null
+for _ in $(seq 300); do grep -q '"type":"alarm_raised".*"alarm":"camera_lost"' "$dir/restart.jsonl" 2>/dev/null && break; sleep 0.1; done
+at_port=$port_w start_agent w2 "$dir/mon/exp10#cam1" --subscribers 2
+wait $pid_v $pid_w2
+wait $pid_r
+sleep 1
+kill -INT $pid_m
+wait $pid_m
+grep -q "cam1: 120 frames sent, 0 dropped" "$dir/agent-w2.txt" && echo "ok   agent-restarted-same-port" || { echo "FAIL agent-restarted-same-port"; cat "$dir/agent-w2.txt"; fail=1; }
+# camera_lost for cam1, then cleared, in that order.
+grep -E '"type":"alarm_(raised|cleared)".*"alarm":"camera_lost"' "$dir/restart.jsonl" | head -2 | sed 's/.*"type":"\(alarm_[a-z]*\)".*"message":"\([^"]*\)".*/\1 \2/' > "$dir/restart-alarms.txt"
+[ "$(sed -n 1p "$dir/restart-alarms.txt")" = "alarm_raised cam1 stopped sending frames; monitoring goes on with the others" ] && [ "$(sed -n 2p "$dir/restart-alarms.txt")" = "alarm_cleared every camera is sending again" ] && echo "ok   monitor-agent-restart-alarm" || { echo "FAIL monitor-agent-restart-alarm"; grep camera_lost "$dir/restart.jsonl"; tail -5 "$dir/restart-m.txt"; fail=1; }
+grep -q '"type":"network".*"camera":"cam1","received":[0-9]*,"lost":0,"runs":2' "$dir/restart.jsonl" && echo "ok   monitor-agent-restart-runs" || { echo "FAIL monitor-agent-restart-runs"; grep network "$dir/restart.jsonl" | tail -3; fail=1; }
+check record-agent-restart-is-a-session 0 "cam1" -- "$bin" inspect "$dir/net-restart" --all-frames
+w1=$(sed -n 's/.*cam1: \([0-9]*\) frames written, \([0-9]*\) received, 0 lost, 2 agent runs.*/\1 \2/p' "$dir/restart-r.txt")
+read -r w_written w_received <<<"$w1"
+[ -n "$w1" ] && [ "$w_written" = "$w_received" ] && [ "$w_written" -ge 165 ] && [ "$(grep -c png "$dir/net-restart/cam1/depth.txt")" = "$w_written" ] && echo "ok   record-agent-restart-both-runs ($w_written frames of cam1)" || { echo "FAIL record-agent-restart-both-runs"; cat "$dir/restart-r.txt"; fail=1; }
+# Three agents into one record, every frame accounted for (received + lost = sent + dropped): two
+# Kinect v2-like cameras and an Azure-like 640×576 one, sent as cam2. Issue 15's 60 s run of
+# this is bench/three_agents.sh (docs/network.md); here 8 s at 15 fps.
+"$bin" simulate --preset paper-table1 --experiments 10 --duration 8 --fps 15 --sensor azure-nfov --cameras 1 --out "$dir/az3" > /dev/null 2>&1
+start_agent x "$dir/mon/exp10#cam0"
+start_agent y "$dir/mon/exp10#cam1"
+start_agent z "$dir/az3/exp10#cam0" --camera-name cam2
+"$bin" record --subscribe tcp://127.0.0.1:$port_x --subscribe tcp://127.0.0.1:$port_y --subscribe tcp://127.0.0.1:$port_z --idle-stop 2 -o "$dir/net-three" > "$dir/three.txt" 2>&1
+wait $pid_x $pid_y $pid_z
+accounted() {  # accounted RECORD_OUTPUT AGENT_LOG…: each agent's camera: received + lost = sent + dropped
+  local bad=0 f cam sent dropped rec lost
+  for f in "${@:2}"; do
+    read -r cam sent dropped < <(sed -n 's/^capture: \([a-z0-9]*\): \([0-9]*\) frames sent, \([0-9]*\) dropped.*/\1 \2 \3/p' "$f")
+    read -r rec lost < <(sed -n "s/^  $cam: [0-9]* frames written.*, \([0-9]*\) received, \([0-9]*\) lost.*/\1 \2/p" "$1")
+    echo "     $cam: sent $sent + dropped $dropped, received $rec + lost $lost"
+    [ -n "$cam" ] && [ -n "$rec" ] && [ $((rec + lost)) = $((sent + dropped)) ] || bad=1
+  done
+  return $bad
+}
+grep -q "cam2: 120 frames written, 120 received, 0 lost, 1 agent run" "$dir/three.txt" && accounted "$dir/three.txt" "$dir/agent-x.txt" "$dir/agent-y.txt" "$dir/agent-z.txt" && echo "ok   record-three-agents" || { echo "FAIL record-three-agents"; cat "$dir/three.txt"; fail=1; }
+check record-three-agents-session 0 "cam2" -- "$bin" inspect "$dir/net-three" --all-frames
 check capture-two-cameras 1 "has several cameras (cam0, cam1): choose one with #CAMERA" -- "$bin" capture "$dir/mon/exp10" --publish 'tcp://127.0.0.1:*'
-check capture-bad-endpoint 1 "cannot bind" -- "$bin" capture "$dir/mon/exp10#cam0" --publish tcp://nowhere:x
+check capture-bad-endpoint 1 "cannot bind" -- "$bin" capture "$dir/mon/exp10#cam0" --publish tcp://127.0.0.1:x
 # A camera that stops mid-run: the monitor carries on with the other and says so.
 head -n 62 "$dir/mon/exp10/cam1/depth.txt" > "$dir/d.txt" && mv "$dir/d.txt" "$dir/mon/exp10/cam1/depth.txt"
 check monitor-camera-stops 0 "ALARM camera_lost: cam1 stopped sending frames" -- "$bin" monitor "$dir/mon/exp10" --rig "$dir/mon/exp10/truth/rig.json" --roi $roi10 --events "$dir/stop.jsonl" -o "$dir/stop-m"

@@ -112,7 +112,14 @@ class NetworkSource : public FrameSource {
         measure_clocks(3, 0.2);
         last_clock_ = Clock::now();
       }
-      if (stopped() || (o_.idle_end_s > 0 && seconds_since(last_frame_) > o_.idle_end_s) ||
+      // Idle: no frame came for idle_end_s; not merely none taken while the
+      // caller was busy (a slow disk), with frames waiting: one look first.
+      bool idle = o_.idle_end_s > 0 && seconds_since(last_frame_) > o_.idle_end_s;
+      if (idle) {
+        take(sub_.receive(0));
+        idle = seconds_since(last_frame_) > o_.idle_end_s;
+      }
+      if (stopped() || idle ||
           (o_.duration_s > 0 && first_t_ && seconds_since(*first_t_) > o_.duration_s)) {
         ended_ = true;
         continue;

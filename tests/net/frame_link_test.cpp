@@ -212,6 +212,26 @@ TEST(NetworkSource, CamerasInNameOrderFramesInTimeOrderStaleTimesSkipped) {
   EXPECT_TRUE(skipped);
 }
 
+TEST(NetworkSource, ASlowConsumerIsNotIdle) {
+  // A caller busy longer than idle_end_s between frames (a slow disk) gets
+  // every frame: the frames waiting are not an idle stream.
+  FramePublisher pub("tcp://127.0.0.1:*");
+  std::thread agent([&] {
+    ASSERT_TRUE(pub.wait_for_subscriber(10));
+    for (uint64_t k = 0; k < 6; ++k) pub.send(test_frame(k, false));
+  });
+  NetworkSourceOptions o;
+  o.idle_end_s = 0.3;
+  std::unique_ptr<FrameSource> src = open_network_source({pub.endpoint()}, o);
+  int frames = 0;
+  while (src->next()) {
+    ++frames;
+    std::this_thread::sleep_for(std::chrono::milliseconds(frames < 6 ? 500 : 0));
+  }
+  agent.join();
+  EXPECT_EQ(frames, 6);
+}
+
 TEST(NetworkSource, NoAgentIsAClearError) {
   NetworkSourceOptions o;
   o.wait_s = 0.3;

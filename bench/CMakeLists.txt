@@ -43,3 +43,8 @@ add_executable(bag_bench bag_bench.cpp)
 target_include_directories(bag_bench PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(bag_bench PRIVATE breathcam::io breathcam::rosbag benchmark::benchmark benchmark::benchmark_main)
 target_compile_definitions(bag_bench PRIVATE BREATHCAM_FIXTURES_DIR="${PROJECT_SOURCE_DIR}/tests/data/fixtures")
+
+# Not a Google Benchmark: capture agents' frames over loopback, plain and CURVE (issue 15).
+add_executable(net_throughput net_throughput.cpp)
+target_include_directories(net_throughput PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(net_throughput PRIVATE breathcam::net Threads::Threads)

@@ -149,10 +149,13 @@ pid_m=$!
 wait $pid_g $pid_h
 sleep 1
 kill -INT $pid_m
-# Each camera's last estimate: cam1's offset is cam0's + 0.25 s, plus the time between the two
-# agents' starts (their clocks count from their own start; net_tests check the 2 ms goal).
+# Each camera's last estimate: cam1's offset is cam0's + 0.25 s, plus the difference of the two
+# replays' first frames (6.7 ms) less the time between the two agents' starts (their clocks count
+# from when their subscriber came, in whichever order the monitor's connections completed: on a
+# loaded machine tens of ms either way; net_tests check the 2 ms goal). Without the shift it
+# would be about −0.25 s.
 offset_of() { grep "\"type\":\"network\".*\"camera\":\"$1\"" "$dir/net-clk-m.jsonl" | tail -1 | sed -n 's/.*"offset_s":\([-0-9.e+]*\).*/\1/p'; }
-wait $pid_m && awk -v a="$(offset_of cam0)" -v b="$(offset_of cam1)" 'BEGIN { d = b - a - 0.25; exit !(a != "" && b != "" && d > -0.002 && d < 1) }' && echo "ok   monitor-clock-events" || { echo "FAIL monitor-clock-events"; grep network "$dir/net-clk-m.jsonl" | tail -2; tail -3 "$dir/net-clk-m.txt"; fail=1; }
+wait $pid_m && awk -v a="$(offset_of cam0)" -v b="$(offset_of cam1)" 'BEGIN { d = b - a - 0.25; exit !(a != "" && b != "" && d > -0.1 && d < 0.1) }' && echo "ok   monitor-clock-events" || { echo "FAIL monitor-clock-events"; grep network "$dir/net-clk-m.jsonl" | tail -2; tail -3 "$dir/net-clk-m.txt"; fail=1; }
 check record-no-agent 1 "0 of 1 cameras sent a frame within 1 s" -- "$bin" record --subscribe tcp://127.0.0.1:9 --wait 1 -o "$dir/net-none"
 [ ! -e "$dir/net-none" ] && echo "ok   record-no-partial" || { echo "FAIL record-no-partial"; fail=1; }
 # record is valid on disk after every frame (io/session_appender.h): killed with SIGKILL
@@ -223,7 +226,10 @@ pid_r=$!
 for _ in $(seq 400); do n=$(grep -c png "$dir/net-restart/cam1/depth.txt" 2>/dev/null); [ "${n:-0}" -ge 45 ] && break; sleep 0.05; done
 kill -KILL $pid_w
 wait $pid_w 2>/dev/null
-for _ in $(seq 300); do grep -q '"type":"alarm_raised".*"alarm":"camera_lost"' "$dir/restart.jsonl" 2>/dev/null && break; sleep 0.1; done
+# Restarted once cam0 has gone on for 25 frames (1.7 s) without it, as the record sees it: a gap
+# the monitor finds however far behind it is.
+k0=$(grep -c png "$dir/net-restart/cam0/depth.txt")
+for _ in $(seq 400); do [ "$(grep -c png "$dir/net-restart/cam0/depth.txt")" -ge $((k0 + 25)) ] && break; sleep 0.05; done
 at_port=$port_w start_agent w2 "$dir/mon/exp10#cam1" --subscribers 2
 wait $pid_v $pid_w2
 wait $pid_r

@@ -152,10 +152,10 @@ kill -INT $pid_m
 # Each camera's last estimate: cam1's offset is cam0's + 0.25 s, plus the difference of the two
 # replays' first frames (6.7 ms) less the time between the two agents' starts (their clocks count
 # from when their subscriber came, in whichever order the monitor's connections completed: on a
-# loaded machine tens of ms either way; net_tests check the 2 ms goal). Without the shift it
+# loaded machine up to 80 ms either way; net_tests check the 2 ms goal). Without the shift it
 # would be about −0.25 s.
 offset_of() { grep "\"type\":\"network\".*\"camera\":\"$1\"" "$dir/net-clk-m.jsonl" | tail -1 | sed -n 's/.*"offset_s":\([-0-9.e+]*\).*/\1/p'; }
-wait $pid_m && awk -v a="$(offset_of cam0)" -v b="$(offset_of cam1)" 'BEGIN { d = b - a - 0.25; exit !(a != "" && b != "" && d > -0.1 && d < 0.1) }' && echo "ok   monitor-clock-events" || { echo "FAIL monitor-clock-events"; grep network "$dir/net-clk-m.jsonl" | tail -2; tail -3 "$dir/net-clk-m.txt"; fail=1; }
+wait $pid_m && awk -v a="$(offset_of cam0)" -v b="$(offset_of cam1)" 'BEGIN { d = b - a - 0.25; exit !(a != "" && b != "" && d > -0.15 && d < 0.15) }' && echo "ok   monitor-clock-events" || { echo "FAIL monitor-clock-events"; grep network "$dir/net-clk-m.jsonl" | tail -2; tail -3 "$dir/net-clk-m.txt"; fail=1; }
 check record-no-agent 1 "0 of 1 cameras sent a frame within 1 s" -- "$bin" record --subscribe tcp://127.0.0.1:9 --wait 1 -o "$dir/net-none"
 [ ! -e "$dir/net-none" ] && echo "ok   record-no-partial" || { echo "FAIL record-no-partial"; fail=1; }
 # record is valid on disk after every frame (io/session_appender.h): killed with SIGKILL

@@ -213,9 +213,10 @@ grep -qF "refused a server at 127.0.0.1: its public key $(cat "$dir/keys-x/stran
 [ ! -e "$dir/net-x" ] && echo "ok   refused-no-partial" || { echo "FAIL refused-no-partial"; fail=1; }
 # An agent killed (SIGKILL) mid-run and started again on the same port is picked up without
 # restarting the servers: the monitor raises camera_lost and clears it, and a record taken at the
-# same time holds both runs' frames, none lost within a run, as a valid session. (Killed after 45
+# same time holds both runs' frames, none lost within a run, as a valid session. (Killed after 35
 # frames: the monitor's heightfield holds its first 30 frames a camera to choose their field order,
-# and a camera lost and back within them is not seen to stop.)
+# and a camera lost and back within them is not seen to stop. Back before cam0's replay ends, or
+# the alarm goes on for cam0.)
 # (The agents wait for both servers before they send, so that both see every frame.)
 start_agent v "$dir/mon/exp10#cam0" --subscribers 2
 start_agent w "$dir/mon/exp10#cam1" --subscribers 2
@@ -223,13 +224,14 @@ start_agent w "$dir/mon/exp10#cam1" --subscribers 2
 pid_m=$!
 "$bin" record --subscribe tcp://127.0.0.1:$port_v --subscribe tcp://127.0.0.1:$port_w --idle-stop 3 -o "$dir/net-restart" > "$dir/restart-r.txt" 2>&1 &
 pid_r=$!
-for _ in $(seq 400); do n=$(grep -c png "$dir/net-restart/cam1/depth.txt" 2>/dev/null); [ "${n:-0}" -ge 45 ] && break; sleep 0.05; done
+for _ in $(seq 400); do n=$(grep -c png "$dir/net-restart/cam1/depth.txt" 2>/dev/null); [ "${n:-0}" -ge 35 ] && break; sleep 0.05; done
 kill -KILL $pid_w
 wait $pid_w 2>/dev/null
-# Restarted once cam0 has gone on for 25 frames (1.7 s) without it, as the record sees it: a gap
-# the monitor finds however far behind it is.
+# Restarted once cam0 has gone on for 10 frames (0.7 s; the new agent's start adds more) without
+# it, as the record sees it: longer than the 0.5 s after which the monitor counts a camera
+# stopped, and found however far behind the monitor is.
 k0=$(grep -c png "$dir/net-restart/cam0/depth.txt")
-for _ in $(seq 400); do [ "$(grep -c png "$dir/net-restart/cam0/depth.txt")" -ge $((k0 + 25)) ] && break; sleep 0.05; done
+for _ in $(seq 400); do [ "$(grep -c png "$dir/net-restart/cam0/depth.txt")" -ge $((k0 + 10)) ] && break; sleep 0.05; done
 at_port=$port_w start_agent w2 "$dir/mon/exp10#cam1" --subscribers 2
 wait $pid_v $pid_w2
 wait $pid_r
@@ -244,7 +246,7 @@ grep -q '"type":"network".*"camera":"cam1","received":[0-9]*,"lost":0,"runs":2' 
 check record-agent-restart-is-a-session 0 "cam1" -- "$bin" inspect "$dir/net-restart" --all-frames
 w1=$(sed -n 's/.*cam1: \([0-9]*\) frames written, \([0-9]*\) received, 0 lost, 2 agent runs.*/\1 \2/p' "$dir/restart-r.txt")
 read -r w_written w_received <<<"$w1"
-[ -n "$w1" ] && [ "$w_written" = "$w_received" ] && [ "$w_written" -ge 165 ] && [ "$(grep -c png "$dir/net-restart/cam1/depth.txt")" = "$w_written" ] && echo "ok   record-agent-restart-both-runs ($w_written frames of cam1)" || { echo "FAIL record-agent-restart-both-runs"; cat "$dir/restart-r.txt"; fail=1; }
+[ -n "$w1" ] && [ "$w_written" = "$w_received" ] && [ "$w_written" -ge 155 ] && [ "$(grep -c png "$dir/net-restart/cam1/depth.txt")" = "$w_written" ] && echo "ok   record-agent-restart-both-runs ($w_written frames of cam1)" || { echo "FAIL record-agent-restart-both-runs"; cat "$dir/restart-r.txt"; fail=1; }
 # Three agents into one record, every frame accounted for (received + lost = sent + dropped): two
 # Kinect v2-like cameras and an Azure-like 640×576 one, sent as cam2. Issue 15's 60 s run of
 # this is bench/three_agents.sh (docs/network.md); here 8 s at 15 fps.

@@ -60,7 +60,7 @@ ClockResponder::ClockResponder(const std::string& endpoint, std::string camera,
           std::make_unique<detail::ZapHandler>(impl_->context, *curve, "clock " + endpoint, log);
       detail::make_curve_server(impl_->socket, *curve);
       impl_->watch =
-          std::make_unique<detail::SocketWatch>(impl_->context, impl_->socket, "agent", log);
+          std::make_unique<detail::SocketWatch>(impl_->context, impl_->socket, true, true, log);
     }
     impl_->socket.bind(endpoint);
     impl_->endpoint = impl_->socket.get(zmq::sockopt::last_endpoint);

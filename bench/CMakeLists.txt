@@ -48,3 +48,7 @@ target_compile_definitions(bag_bench PRIVATE BREATHCAM_FIXTURES_DIR="${PROJECT_S
 add_executable(breath_fit_bias breath_fit_bias.cpp)
 target_include_directories(breath_fit_bias PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(breath_fit_bias PRIVATE breathcam::breath breathcam::sim)
+# Not a Google Benchmark: capture agents' frames over loopback, plain and CURVE (issue 15).
+add_executable(net_throughput net_throughput.cpp)
+target_include_directories(net_throughput PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(net_throughput PRIVATE breathcam::net Threads::Threads)

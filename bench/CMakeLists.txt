@@ -44,10 +44,11 @@ target_include_directories(bag_bench PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(bag_bench PRIVATE breathcam::io breathcam::rosbag benchmark::benchmark benchmark::benchmark_main)
 target_compile_definitions(bag_bench PRIVATE BREATHCAM_FIXTURES_DIR="${PROJECT_SOURCE_DIR}/tests/data/fixtures")
 
-# Not a Google Benchmark: the whole-breath fit's noise bias, with and without its removal (issue 12).
+# Not a Google Benchmark: the breath analysis's noise bias by pattern, whole-breath fit and local fits (issue 12).
 add_executable(breath_fit_bias breath_fit_bias.cpp)
 target_include_directories(breath_fit_bias PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(breath_fit_bias PRIVATE breathcam::breath breathcam::sim)
+
 # Not a Google Benchmark: capture agents' frames over loopback, plain and CURVE (issue 15).
 add_executable(net_throughput net_throughput.cpp)
 target_include_directories(net_throughput PRIVATE ${PROJECT_SOURCE_DIR}/src)

@@ -26,6 +26,9 @@ packages=(
   # The EDF+ export (report/edf_export.h) writes with EDFlib; its test reads the
   # file back with EDFlib and with MNE-Python's independent reader.
   libedf-dev python3-mne
+  # The ward over MQTT (net/mqtt_client.h): libmosquitto, and the broker its
+  # tests start on a free loopback port (mosquitto_sub/pub come with mosquitto-clients).
+  libmosquitto-dev mosquitto mosquitto-clients
   chromium
 )
 

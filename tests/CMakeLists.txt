@@ -34,7 +34,8 @@ breathcam_test(sim_tests
           sim/chest_depth_test.cpp
   LIBS breathcam::sim breathcam::calib)
 
-breathcam_test(net_tests SOURCES net/frame_link_test.cpp LIBS breathcam::net)
+# net/mqtt_client_test.cpp starts its own mosquitto (Debian's) on a free loopback port.
+breathcam_test(net_tests SOURCES net/frame_link_test.cpp net/mqtt_client_test.cpp LIBS breathcam::net)
 
 # The command line, end to end (exit codes and messages).
 add_executable(session_to_mkv io/session_to_mkv.cpp)

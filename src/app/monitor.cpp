@@ -25,6 +25,7 @@
 #include "io/session.h"
 #include "net/network_source.h"
 #include "report/edf_export.h"
+#include "report/monitor_event_json.h"
 #include "sim/presets.h"
 #include "volume/auto_roi.h"
 
@@ -52,41 +53,6 @@ struct MonitorArgs {
   BreathMonitorOptions monitor;
   PipelineOptions pipeline;
 };
-
-json optional_json(const std::optional<double>& v) {
-  return v ? json(*v) : json(nullptr);
-}
-
-json figures_json(const RollingFigures& f) {
-  return {{"rr_bpm", optional_json(f.rr_bpm)},
-          {"vt_ml", optional_json(f.vt_ml)},
-          {"it_s", optional_json(f.it_s)},
-          {"te_s", optional_json(f.te_s)},
-          {"ie_ratio", optional_json(f.ie_ratio)},
-          {"minute_volume_l_min", optional_json(f.minute_volume_l_min)},
-          {"breaths", f.breaths},
-          {"last_rr_bpm", optional_json(f.last_rr_bpm)},
-          {"last_vt_ml", optional_json(f.last_vt_ml)},
-          {"last_it_s", optional_json(f.last_it_s)}};
-}
-
-json event_json(const MonitorEvent& e) {
-  json j = {{"type", to_string(e.kind)}, {"t_s", e.t_s}};
-  if (!e.alarm.empty()) j["alarm"] = e.alarm;
-  if (!e.message.empty()) j["message"] = e.message;
-  if (e.kind == MonitorEvent::Kind::Breath) {
-    const BreathEvent& b = e.breath;
-    j["breath"] = {{"t_start_s", b.t_start_s},
-                   {"t_peak_s", b.t_peak_s},
-                   {"t_end_s", b.t_end_s},
-                   {"insp_ml", b.insp_ml},
-                   {"exp_ml", b.exp_ml},
-                   {"vt_ml", b.vt_ml},
-                   {"it_s", b.it_s}};
-  }
-  j["figures"] = figures_json(e.figures);
-  return j;
-}
 
 // One camera's link as the network source counts it (monitor --subscribe):
 // frames received and lost, agent runs, and its clock's offset to this
@@ -287,7 +253,7 @@ void run(const MonitorArgs& a) {
         raised_at.erase(e.alarm);
       }
       print_event(e);
-      const json j = event_json(e);
+      const json j = monitor_event_json(e);
       log(j);
       if (dash) dash->event(j.dump());
     }

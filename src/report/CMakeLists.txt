@@ -1,6 +1,6 @@
 find_package(OpenSSL REQUIRED)  # libssl-dev
 add_library(breathcam_report report_json.cpp volume_plot.cpp fhir_bundle.cpp name_uuid.cpp utc_time.cpp
-            edf_export.cpp)
+            edf_export.cpp monitor_event_json.cpp)
 add_library(breathcam::report ALIAS breathcam_report)
 target_include_directories(breathcam_report PUBLIC ${PROJECT_SOURCE_DIR}/src)
 # EDFlib (Debian's libedf-dev) writes the EDF+ export (report/edf_export.h). It
@@ -15,8 +15,9 @@ endif()
 add_library(EDFlib::EDFlib UNKNOWN IMPORTED GLOBAL)
 set_target_properties(EDFlib::EDFlib PROPERTIES IMPORTED_LOCATION ${EDFLIB_LIBRARY}
                                                 INTERFACE_INCLUDE_DIRECTORIES ${EDFLIB_INCLUDE_DIR})
-target_link_libraries(breathcam_report PUBLIC breathcam::breath breathcam::io
-                      PRIVATE nlohmann_json::nlohmann_json
+# nlohmann/json is public: report/monitor_event_json.h returns its objects.
+target_link_libraries(breathcam_report PUBLIC breathcam::breath breathcam::io nlohmann_json::nlohmann_json
+                      PRIVATE
                               OpenSSL::Crypto  # SHA-1 of the FHIR export's name-based UUIDs
                               EDFlib::EDFlib)
 # The FHIR bundle's Device.version.

@@ -56,6 +56,8 @@ add_subdirectory(src/report)
 add_subdirectory(src/sim)
 # Not a stage: the transport between capture agents and a server.
 add_subdirectory(src/net)
+# Not a stage: the ward over MQTT, and its page.
+add_subdirectory(src/ward)
 add_subdirectory(src/app)
 
 if(BREATHCAM_BUILD_TESTS)

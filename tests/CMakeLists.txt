@@ -50,6 +50,19 @@ add_test(NAME cli.end_to_end COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_te
 # without this it would start last and run alone at the end.
 set_tests_properties(cli.end_to_end PROPERTIES COST 1000)
 
+# monitor --mqtt through a broker of the test's own (Debian's mosquitto and
+# mosquitto-clients; scripts/install-deps.sh installs them): about a minute of
+# real time, the simulator at recorded speed.
+find_program(MOSQUITTO mosquitto PATHS /usr/sbin)
+find_program(MOSQUITTO_SUB mosquitto_sub)
+if(MOSQUITTO AND MOSQUITTO_SUB)
+  add_test(NAME ward.monitor_mqtt COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ward/monitor_mqtt_test.sh $<TARGET_FILE:breathcam>)
+  set_tests_properties(ward.monitor_mqtt PROPERTIES TIMEOUT 600 ENVIRONMENT "PATH=/usr/sbin:$ENV{PATH}")
+else()
+  message(WARNING "ward.monitor_mqtt test not added: needs mosquitto and mosquitto_sub "
+                  "(scripts/install-deps.sh installs them)")
+endif()
+
 breathcam_test(volume_tests
   SOURCES volume/heightfield_test.cpp volume/auto_roi_test.cpp volume/poisson_volume_test.cpp
   LIBS breathcam::volume breathcam::sim)

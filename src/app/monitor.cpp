@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <thread>
 
@@ -15,6 +16,7 @@
 #include "app/commands.h"
 #include "app/dashboard.h"
 #include "app/frame_input.h"
+#include "app/mqtt_flags.h"
 #include "app/pipeline.h"
 #include "app/sim_source.h"
 #include "app/stop_signal.h"
@@ -28,6 +30,7 @@
 #include "report/monitor_event_json.h"
 #include "sim/presets.h"
 #include "volume/auto_roi.h"
+#include "ward/bed_publisher.h"
 
 namespace fs = std::filesystem;
 using json = nlohmann::ordered_json;
@@ -50,6 +53,8 @@ struct MonitorArgs {
   double fps = 30;         // sim: sources
   std::string http, http_token;
   double http_linger_s = 0;
+  MqttFlags mqtt;  // --mqtt: the bed on the ward (docs/ward.md)
+  std::string bed;
   BreathMonitorOptions monitor;
   PipelineOptions pipeline;
 };
@@ -130,13 +135,16 @@ class Continued : public FrameSource {
   std::shared_ptr<FrameSource> s_;
 };
 
-Opened open_source(const MonitorArgs& a, Dashboard* dash) {
+// What the monitor is doing, for the dashboard and the ward.
+using StatusFn = std::function<void(const std::string&)>;
+
+Opened open_source(const MonitorArgs& a, const StatusFn& status) {
   Opened o;
   if (!a.subscribe.empty()) {
     if (!a.inputs.empty()) throw Error("monitor: give a source or --subscribe, not both");
     if (a.rig.empty()) throw Error("monitor --subscribe: --rig RIG.json is required");
     o.rig = read_rig(a.rig);
-    if (dash) dash->status("waiting for the capture agents");
+    status("waiting for the capture agents");
     net::NetworkSourceOptions no;
     no.stop = stop_requested;
     no.server_clock = a.clock == "server";
@@ -166,7 +174,7 @@ Opened open_source(const MonitorArgs& a, Dashboard* dash) {
       o.rig = read_rig(a.rig);
     } else {
       // No rig: calibrate from the preset's simulated board session, as `demo` does.
-      if (dash) dash->status("calibrating from the simulated board");
+      status("calibrating from the simulated board");
       const sim::SimulatedSession calib(preset->sessions[0].spec);
       auto src = calib.frame_source();
       o.rig = calibrate(*src, preset->board, {}).rig;
@@ -208,9 +216,24 @@ void run(const MonitorArgs& a) {
     std::printf("dashboard: %s\n", dash->url().c_str());
     std::fflush(stdout);
   }
-  Opened src = open_source(a, dash.get());
+  // The bed joins the ward before calibration, so the ward sees it starting.
+  std::unique_ptr<ward::BedPublisher> bed;
+  if (!a.mqtt.address.empty()) {
+    ward::BedPublisherOptions bo;
+    bo.bed = a.bed;
+    bo.mqtt = mqtt_options(a.mqtt);
+    bed = std::make_unique<ward::BedPublisher>(bo);
+    std::printf("ward: bed %s publishing to %s under breathcam/v1/bed/%s/\n", a.bed.c_str(),
+                a.mqtt.address.c_str(), a.bed.c_str());
+    std::fflush(stdout);
+  }
+  const StatusFn status = [&](const std::string& text) {
+    if (dash) dash->status(text);
+    if (bed) bed->status(text);
+  };
+  Opened src = open_source(a, status);
   if (!src.roi) {
-    if (dash) dash->status("finding the ROI");
+    status("finding the ROI");
     std::fprintf(stderr,
                  "monitor: no ROI given: looking for the breathing torso in the first %.0f s "
                  "of the stream (as fast as it can, before monitoring starts)…\n",
@@ -256,25 +279,30 @@ void run(const MonitorArgs& a) {
       const json j = monitor_event_json(e);
       log(j);
       if (dash) dash->event(j.dump());
+      if (bed) bed->event(e);
     }
   };
-  if (dash) dash->status("monitoring " + src.label);
+  status("monitoring " + src.label);
   // The volume stage's warnings, and the source's (frames lost on the
   // network, an agent restarted, a recording cut short), as events.
   size_t source_warnings_seen = 0;
+  auto warn = [&](double t, const std::string& message) {
+    MonitorEvent e;
+    e.kind = MonitorEvent::Kind::Warning;
+    e.t_s = t;
+    e.message = message;
+    e.figures = monitor.figures();
+    handle({e});
+  };
   auto volume_warnings = [&](double t) {
     auto forward = [&](const std::vector<std::string>& w, size_t& seen) {
-      for (; seen < w.size(); ++seen) {
-        MonitorEvent e;
-        e.kind = MonitorEvent::Kind::Warning;
-        e.t_s = t;
-        e.message = w[seen];
-        e.figures = monitor.figures();
-        handle({e});
-      }
+      for (; seen < w.size(); ++seen) warn(t, w[seen]);
     };
     forward(stage.warnings(), warnings_seen);
     forward(source->warnings(), source_warnings_seen);
+    // The broker connection lost and back, as warnings (the monitor goes on).
+    if (bed)
+      for (const std::string& w : bed->take_events()) warn(t, w);
   };
   // The agents' links as events: a camera's line when it is first seen, when
   // it loses frames or its agent restarts, and at each new clock estimate.
@@ -312,6 +340,7 @@ void run(const MonitorArgs& a) {
       latency_ms.push_back(
           std::chrono::duration<double, std::milli>(Clock::now() - arrived).count());
       if (dash) dash->sample(s);
+      if (bed) bed->sample(s);
       handle(monitor.push(s));
     }
     if (samples.empty()) handle(monitor.tick(f->t_s));
@@ -331,6 +360,18 @@ void run(const MonitorArgs& a) {
   }
   for (const auto& s : stage.finish()) handle(monitor.push(s));
   handle(monitor.finish());
+  if (bed) {
+    bed->finish();
+    const net::MqttCounts c = bed->counts();
+    std::printf(
+        "ward: bed %s: %llu messages published, %llu of %llu QoS 1 acknowledged, %llu "
+        "dropped, %llu connection%s\n",
+        a.bed.c_str(), static_cast<unsigned long long>(c.published),
+        static_cast<unsigned long long>(c.acknowledged),
+        static_cast<unsigned long long>(c.acknowledged + c.pending),
+        static_cast<unsigned long long>(c.dropped), static_cast<unsigned long long>(c.connections),
+        c.connections == 1 ? "" : "s");
+  }
   const double wall = std::chrono::duration<double>(Clock::now() - wall0).count();
 
   if (stage.samples().empty())
@@ -381,6 +422,12 @@ void run(const MonitorArgs& a) {
     summary["network"] = json::array();
     for (const net::NetworkCameraCount& c : net::network_counts(*src.live))
       summary["network"].push_back(network_json(c));
+  }
+  if (bed) {
+    const net::MqttCounts c = bed->counts();
+    summary["mqtt"] = {
+        {"bed", a.bed},         {"published", c.published}, {"acknowledged", c.acknowledged},
+        {"pending", c.pending}, {"dropped", c.dropped},     {"connections", c.connections}};
   }
   log(summary);
   if (dash) {
@@ -472,6 +519,12 @@ void add_monitor_command(CLI::App& app) {
                   "Keep the dashboard up this long after the stream ends, s")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
+  CLI::Option* mqtt = add_mqtt_flags(
+      cmd, a->mqtt, "Publish this bed to the ward: the MQTT broker at HOST:PORT (docs/ward.md)");
+  CLI::Option* bed = cmd->add_option(
+      "--bed", a->bed, "--mqtt: this bed's ID in the topics (letters, digits, . _ -)");
+  mqtt->needs(bed);
+  bed->needs(mqtt);
   add_pipeline_flags(cmd, a->pipeline);
   a->pipeline.progress = false;
   cmd->callback([a] { run(*a); });

@@ -201,6 +201,18 @@ check monitor-poisson 1 "only --method heightfield" -- "$bin" monitor "$dir/mon/
 # The simulator streaming an apnea (from t = 20 s): the alarm, timestamped, in the log.
 check monitor-sim-apnea 0 "ALARM apnea" -- "$bin" monitor sim:apnea --duration 28 --fps 15 --apnea-s 5 --roi $roi10 --events "$dir/apnea.jsonl"
 grep -q '"type":"alarm_raised","t_s":2[0-9.]*,"alarm":"apnea"' "$dir/apnea.jsonl" && echo "ok   monitor-apnea-event" || { echo "FAIL monitor-apnea-event"; grep alarm "$dir/apnea.jsonl" | head -3; fail=1; }
+# monitor --mqtt (docs/ward.md; tests/ward/ runs it against a broker): bad input is refused
+# before anything starts.
+check monitor-mqtt-needs-bed nonzero "\-\-mqtt requires \-\-bed" -- "$bin" monitor sim:apnea --mqtt 127.0.0.1:1883
+check monitor-bed-needs-mqtt nonzero "\-\-bed requires \-\-mqtt" -- "$bin" monitor sim:apnea --bed 3
+check monitor-mqtt-bad-address 1 "^breathcam: error: --mqtt broker.local: expected HOST:PORT, e.g. 127.0.0.1:1883" -- "$bin" monitor sim:apnea --mqtt broker.local --bed 3
+check monitor-mqtt-bad-port 1 "^breathcam: error: --mqtt 127.0.0.1:80x: the port is not a number" -- "$bin" monitor sim:apnea --mqtt 127.0.0.1:80x --bed 3
+check monitor-mqtt-bad-bed 1 "^breathcam: error: --bed \"ward/3\": '/' separates MQTT topic levels" -- "$bin" monitor sim:apnea --mqtt 127.0.0.1:1883 --bed ward/3
+check monitor-mqtt-wildcard-bed 1 "^breathcam: error: --bed \"3+\": '+' is an MQTT wildcard" -- "$bin" monitor sim:apnea --mqtt 127.0.0.1:1883 --bed 3+
+check monitor-mqtt-password-unreadable 1 "^breathcam: error: --mqtt 127.0.0.1:1883: --mqtt-password-file $dir/nowhere.txt: cannot read it" -- "$bin" monitor sim:apnea --mqtt 127.0.0.1:1883 --bed 3 --mqtt-user nurse --mqtt-password-file "$dir/nowhere.txt"
+check monitor-mqtt-remote-needs-auth 1 "^breathcam: error: --mqtt 10.0.0.5:1883: a broker beyond this machine needs --mqtt-user" -- "$bin" monitor sim:apnea --mqtt 10.0.0.5:1883 --bed 3
+no_broker=$(python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
+check monitor-mqtt-no-broker 1 "^breathcam: error: --mqtt 127.0.0.1:$no_broker: connection refused" -- "$bin" monitor sim:apnea --mqtt 127.0.0.1:$no_broker --bed 3
 # import: a recording a real Azure Kinect wrote (tests/data/fixtures, from ../shared/fixtures), as a session folder.
 fixtures="$(cd "$(dirname "$0")/.." && pwd)/data/fixtures"
 mkv="$fixtures/azure-kinect/recording.mkv"

@@ -27,8 +27,9 @@ packages=(
   # file back with EDFlib and with MNE-Python's independent reader.
   libedf-dev python3-mne
   # The ward over MQTT (net/mqtt_client.h): libmosquitto, and the broker its
-  # tests start on a free loopback port (mosquitto_sub/pub come with mosquitto-clients).
-  libmosquitto-dev mosquitto mosquitto-clients
+  # tests start on a free loopback port (mosquitto_sub/pub come with mosquitto-clients);
+  # openssl makes the certificates of the TLS test.
+  libmosquitto-dev mosquitto mosquitto-clients openssl
   chromium
 )
 

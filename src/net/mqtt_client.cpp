@@ -19,6 +19,10 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// The first connection's "answer" when the broker closed it without one
+// (e.g. a TLS listener spoken to in plain MQTT).
+constexpr int kClosedBeforeAnswer = 1000;
+
 void library_init() {
   static std::once_flag once;
   std::call_once(once, [] { mosquitto_lib_init(); });
@@ -79,7 +83,8 @@ struct MqttClient::Impl {
   std::condition_variable cv;
   int connack = -1;  // the first connection's answer; -1: none yet
   bool is_connected = false;
-  std::set<int> pending;  // mids of QoS ≥ 1 messages awaiting the broker
+  std::set<int> pending;     // mids of QoS ≥ 1 messages awaiting the broker
+  std::set<int> subscribed;  // mids of subscriptions the broker confirmed, until seen
   MqttCounts counts;
   std::vector<std::string> events;
   struct Subscription {
@@ -121,6 +126,7 @@ struct MqttClient::Impl {
                          std::to_string(d.o.reconnect_delay_s) + "–" +
                          std::to_string(d.o.reconnect_delay_max_s) + " s");
     d.is_connected = false;
+    if (d.connack < 0) d.connack = kClosedBeforeAnswer;
     d.cv.notify_all();
   }
 
@@ -129,6 +135,13 @@ struct MqttClient::Impl {
     std::lock_guard<std::mutex> lock(d.m);
     if (d.pending.erase(mid)) ++d.counts.acknowledged;
     d.counts.pending = d.pending.size();
+    d.cv.notify_all();
+  }
+
+  static void on_subscribe(mosquitto*, void* obj, int mid, int, const int*) {
+    Impl& d = of(obj);
+    std::lock_guard<std::mutex> lock(d.m);
+    d.subscribed.insert(mid);
     d.cv.notify_all();
   }
 
@@ -168,6 +181,7 @@ struct MqttClient::Impl {
     mosquitto_connect_callback_set(mosq, on_connect);
     mosquitto_disconnect_callback_set(mosq, on_disconnect);
     mosquitto_publish_callback_set(mosq, on_publish);
+    mosquitto_subscribe_callback_set(mosq, on_subscribe);
     mosquitto_message_callback_set(mosq, on_message);
     mosquitto_reconnect_delay_set(mosq, static_cast<unsigned>(o.reconnect_delay_s),
                                   static_cast<unsigned>(o.reconnect_delay_max_s), true);
@@ -191,18 +205,41 @@ struct MqttClient::Impl {
     }
   }
 
+  // The first connection runs on this thread, so that its failure is known
+  // precisely (a TLS handshake fails inside the network loop); the network
+  // thread takes over once the broker has accepted.
   void connect() {
-    const int rc = mosquitto_connect(mosq, o.host.c_str(), o.port, o.keepalive_s);
-    if (rc != MOSQ_ERR_SUCCESS) fail(error_text(rc));
-    if (mosquitto_loop_start(mosq) != MOSQ_ERR_SUCCESS) fail("cannot start the network thread");
-    loop_started = true;
-    std::unique_lock<std::mutex> lock(m);
+    const auto fail_rc = [&](int rc) {
+      if (rc == MOSQ_ERR_TLS)
+        fail(error_text(rc) +
+             " (is --mqtt-ca the CA that signed the broker's certificate, "
+             "issued to this host name?)");
+      if (rc == MOSQ_ERR_CONN_LOST || rc == kClosedBeforeAnswer)
+        fail(
+            "the broker closed the connection without answering (a TLS listener? then "
+            "--mqtt-ca)");
+      fail(error_text(rc));
+    };
+    int rc = mosquitto_connect(mosq, o.host.c_str(), o.port, o.keepalive_s);
+    if (rc != MOSQ_ERR_SUCCESS) fail_rc(rc);
     const auto until = Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                           std::chrono::duration<double>(o.connect_timeout_s));
-    if (!cv.wait_until(lock, until, [&] { return connack >= 0; }))
-      fail("no answer from the broker within " + std::to_string(o.connect_timeout_s) + " s");
-    if (connack != 0)
-      fail(std::string("the broker refused the connection: ") + mosquitto_connack_string(connack));
+    int answer = -1;
+    while (answer < 0) {
+      if (Clock::now() > until)
+        fail("no answer from the broker within " + std::to_string(o.connect_timeout_s) + " s");
+      rc = mosquitto_loop(mosq, 100, 1);
+      std::lock_guard<std::mutex> lock(m);
+      answer = connack;
+      if (rc != MOSQ_ERR_SUCCESS && answer < 0)
+        answer = rc == MOSQ_ERR_ERRNO ? MOSQ_ERR_CONN_LOST : rc;
+      if (rc != MOSQ_ERR_SUCCESS && connack < 0) fail_rc(answer);
+    }
+    if (answer == kClosedBeforeAnswer) fail_rc(answer);
+    if (answer != 0)
+      fail(std::string("the broker refused the connection: ") + mosquitto_connack_string(answer));
+    if (mosquitto_loop_start(mosq) != MOSQ_ERR_SUCCESS) fail("cannot start the network thread");
+    loop_started = true;
   }
 
   void close() {
@@ -267,13 +304,16 @@ void MqttClient::subscribe(const std::string& filter, int qos, Handler handler) 
   Impl& d = *impl_;
   if (mosquitto_sub_topic_check(filter.c_str()) != MOSQ_ERR_SUCCESS)
     throw Error(d.name + ": \"" + filter + "\" is not an MQTT topic filter");
-  bool now = false;
-  {
-    std::lock_guard<std::mutex> lock(d.m);
-    d.subscriptions.push_back({filter, qos, std::move(handler)});
-    now = d.is_connected;
-  }
-  if (now) mosquitto_subscribe(d.mosq, nullptr, filter.c_str(), qos);
+  std::unique_lock<std::mutex> lock(d.m);
+  d.subscriptions.push_back({filter, qos, std::move(handler)});
+  if (!d.is_connected) return;  // on_connect subscribes
+  // Held from the request to the wait, so that the broker's answer (on the
+  // network thread) cannot come unseen.
+  int mid = 0;
+  if (mosquitto_subscribe(d.mosq, &mid, filter.c_str(), qos) != MOSQ_ERR_SUCCESS) return;
+  d.cv.wait_for(lock, std::chrono::duration<double>(d.o.connect_timeout_s),
+                [&] { return d.subscribed.count(mid) > 0 || !d.is_connected; });
+  d.subscribed.erase(mid);
 }
 
 bool MqttClient::connected() const {

@@ -76,8 +76,9 @@ class MqttClient {
   /// (counted); QoS 1 and 2 wait for the connection (up to max_pending).
   /// Returns false when the message was dropped.
   bool publish(const std::string& topic, const std::string& payload, int qos, bool retain);
-  /// Subscribes now and again after every reconnection. Throws Error for a
-  /// filter MQTT cannot carry.
+  /// Subscribes now (returning once the broker has confirmed, or after
+  /// connect_timeout_s) and again after every reconnection. Throws Error for
+  /// a filter MQTT cannot carry.
   void subscribe(const std::string& filter, int qos, Handler handler);
   bool connected() const;
   /// Waits up to timeout_s until every QoS ≥ 1 message is acknowledged.

@@ -262,3 +262,47 @@ TEST(MqttClient, PasswordsAreChecked) {
   o.password_file.clear();
   EXPECT_NE(error_of(o).find("refused"), std::string::npos);
 }
+
+// TLS (--mqtt-ca): a CA and a broker certificate for 127.0.0.1 made here
+// with openssl; the broker listens with TLS only.
+TEST(MqttClient, TlsWithTheBrokersCa) {
+  TempDir dir;
+  const std::string d = dir.str();
+  test::write_text(dir / "ext.cnf", "subjectAltName=IP:127.0.0.1\n");
+  const std::string make =
+      "cd " + d +
+      " && openssl req -x509 -newkey rsa:2048 -nodes -days 2 -subj /CN=breathcam-test-ca"
+      " -keyout ca.key -out ca.crt"
+      " && openssl req -newkey rsa:2048 -nodes -subj /CN=127.0.0.1 -keyout server.key"
+      " -out server.csr"
+      " && openssl x509 -req -in server.csr -CA ca.crt -CAkey ca.key -CAcreateserial -days 2"
+      " -extfile ext.cnf -out server.crt"
+      " && openssl req -x509 -newkey rsa:2048 -nodes -days 2 -subj /CN=someone-else"
+      " -keyout other.key -out other.crt";
+  ASSERT_EQ(std::system(("(" + make + ") >/dev/null 2>&1").c_str()), 0);
+  MosquittoBroker broker(
+      d, "cafile " + d + "/ca.crt\ncertfile " + d + "/server.crt\nkeyfile " + d + "/server.key\n");
+  ASSERT_TRUE(broker.running());
+  MqttOptions o = local(broker.port(), "tls");
+  o.ca_file = dir / "ca.crt";
+  Inbox inbox;
+  MqttClient c(o);
+  c.subscribe("tls/#", 1, inbox.handler());
+  ASSERT_TRUE(c.publish("tls/x", "secret", 1, true));
+  EXPECT_TRUE(inbox.wait_for("tls/x secret"));
+
+  MqttOptions wrong = local(broker.port(), "tls-wrong-ca");
+  wrong.ca_file = dir / "other.crt";
+  const std::string e1 = error_of(wrong);
+  EXPECT_EQ(e1, "--mqtt 127.0.0.1:" + std::to_string(broker.port()) +
+                    ": a TLS error occurred (is --mqtt-ca the CA that signed the broker's "
+                    "certificate, issued to this host name?)");
+  MqttOptions plain = local(broker.port(), "tls-plain");
+  plain.connect_timeout_s = 20;
+  EXPECT_NE(error_of(plain).find("closed the connection without answering"), std::string::npos)
+      << error_of(plain);
+  MqttOptions missing = local(broker.port(), "tls-missing");
+  missing.ca_file = dir / "nowhere.crt";
+  EXPECT_EQ(error_of(missing), "--mqtt 127.0.0.1:" + std::to_string(broker.port()) +
+                                   ": --mqtt-ca " + (dir / "nowhere.crt") + ": cannot read it");
+}

@@ -80,6 +80,8 @@ class MosquittoBroker {
       // Its own output (a warning when run as root) in the folder, not in the test's.
       const int fd = ::open((dir_ + "/stderr.log").c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
       if (fd >= 0) ::dup2(fd, 1), ::dup2(fd, 2);
+      // Debian puts it in /usr/sbin, which a user's PATH may lack.
+      ::execl("/usr/sbin/mosquitto", "mosquitto", "-c", conf.c_str(), static_cast<char*>(nullptr));
       ::execlp("mosquitto", "mosquitto", "-c", conf.c_str(), static_cast<char*>(nullptr));
       ::_exit(127);
     }

@@ -17,7 +17,10 @@ broker_init() {
   } > "$broker_dir/mosquitto.conf"
 }
 broker_start() {
-  mosquitto -c "$broker_dir/mosquitto.conf" >> "$broker_dir/broker.log" 2>&1 &
+  # Debian puts it in /usr/sbin, which a user's PATH may lack.
+  local m=/usr/sbin/mosquitto
+  [ -x "$m" ] || m=mosquitto
+  "$m" -c "$broker_dir/mosquitto.conf" >> "$broker_dir/broker.log" 2>&1 &
   broker_pid=$!
   local i
   for i in $(seq 100); do

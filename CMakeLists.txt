@@ -58,6 +58,7 @@ add_subdirectory(src/sim)
 add_subdirectory(src/net)
 # Not a stage: the ward over MQTT, and its page.
 add_subdirectory(src/ward)
+add_subdirectory(src/web)
 add_subdirectory(src/app)
 
 if(BREATHCAM_BUILD_TESTS)

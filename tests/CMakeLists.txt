@@ -63,6 +63,8 @@ else()
                   "(scripts/install-deps.sh installs them)")
 endif()
 
+breathcam_test(ward_tests SOURCES ward/ward_state_test.cpp LIBS breathcam::ward nlohmann_json::nlohmann_json)
+
 breathcam_test(volume_tests
   SOURCES volume/heightfield_test.cpp volume/auto_roi_test.cpp volume/poisson_volume_test.cpp
   LIBS breathcam::volume breathcam::sim)
@@ -105,6 +107,15 @@ if(NOT BREATHCAM_SANITIZE)
              COMMAND ${NODE} dashboard_test.mjs $<TARGET_FILE:breathcam> ${CMAKE_BINARY_DIR}/test-artifacts
              WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/dashboard)
     set_tests_properties(dashboard.chromium PROPERTIES TIMEOUT 180)
+    # The ward's page (docs/ward.md): three simulated beds through a mosquitto of the
+    # test's own (about 40 s of real time).
+    find_program(MOSQUITTO_FOR_WARD mosquitto PATHS /usr/sbin)
+    if(MOSQUITTO_FOR_WARD)
+      add_test(NAME ward.chromium
+               COMMAND ${NODE} ward_test.mjs $<TARGET_FILE:breathcam> ${CMAKE_BINARY_DIR}/test-artifacts
+               WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/dashboard)
+      set_tests_properties(ward.chromium PROPERTIES TIMEOUT 300 ENVIRONMENT "PATH=/usr/sbin:$ENV{PATH}")
+    endif()
   else()
     message(WARNING "dashboard.chromium test not added: needs node, /usr/bin/chromium and "
                     "tests/dashboard/node_modules (scripts/test.sh installs them)")

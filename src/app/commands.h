@@ -15,5 +15,6 @@ void add_analyse_command(CLI::App& app);
 void add_import_command(CLI::App& app);
 void add_capture_command(CLI::App& app);
 void add_record_command(CLI::App& app);
+void add_ward_command(CLI::App& app);
 
 }  // namespace breathcam::app

@@ -53,6 +53,7 @@ int main(int argc, char** argv) {
   breathcam::app::add_import_command(app);
   breathcam::app::add_capture_command(app);
   breathcam::app::add_record_command(app);
+  breathcam::app::add_ward_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,39 @@
+#pragma once
+/// The ward's web page (breathcam ward --http): one page for every bed,
+/// served by an HTTP server on its own threads from a WardState. The page
+/// asks /ward.json?since=VERSION, which answers as soon as the ward has
+/// changed (or after a few seconds without change): no browser waits on the
+/// MQTT thread, nor it on a browser.
+#include <memory>
+#include <string>
+
+#include "ward/ward_state.h"
+
+namespace breathcam::web {
+
+struct WardServerOptions {
+  std::string host = "127.0.0.1";  ///< loopback unless asked otherwise
+  int port = 8090;                 ///< 0: any free port
+  std::string token;               ///< required (as ?token=) when host is not loopback
+  double long_poll_s = 5;          ///< /ward.json?since= waits at most this for a change, s
+};
+
+class WardServer {
+ public:
+  /// Starts listening; throws Error if the address cannot be bound, or when a
+  /// non-loopback host has no token. `state` must outlive the server.
+  WardServer(const ward::WardState& state, WardServerOptions options);
+  ~WardServer();  ///< stops the server
+  WardServer(const WardServer&) = delete;
+  WardServer& operator=(const WardServer&) = delete;
+
+  /// The page's address, token included.
+  std::string url() const;
+  int port() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace breathcam::web

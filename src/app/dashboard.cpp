@@ -10,20 +10,16 @@
 #include <deque>
 #include <map>
 #include <mutex>
-#include <thread>
 
 #include "app/dashboard_page.h"
 #include "io/error.h"
+#include "web/page_server.h"
 
 namespace breathcam::app {
 
 using json = nlohmann::ordered_json;
 
 namespace {
-
-bool is_loopback(const std::string& host) {
-  return host == "127.0.0.1" || host == "localhost" || host == "::1" || host.rfind("127.", 0) == 0;
-}
 
 std::string wall_clock_now() {
   const std::time_t t = std::time(nullptr);
@@ -59,9 +55,7 @@ DashboardOptions parse_http_address(const std::string& address) {
 
 struct Dashboard::Impl {
   DashboardOptions o;
-  httplib::Server server;
-  std::thread thread;
-  int port = 0;
+  std::unique_ptr<web::PageServer> http;  // "/", "/health", the token, the thread
   std::atomic<int> clients{0};
 
   std::mutex m;
@@ -96,30 +90,15 @@ struct Dashboard::Impl {
         .dump();
   }
 
-  bool authorised(const httplib::Request& req) const {
-    return o.token.empty() || (req.has_param("token") && req.get_param_value("token") == o.token);
-  }
+  bool authorised(const httplib::Request& req) const { return http->authorised(req); }
 };
 
 Dashboard::Dashboard(DashboardOptions options) : impl_(std::make_unique<Impl>()) {
   Impl& d = *impl_;
   d.o = std::move(options);
-  if (!is_loopback(d.o.host) && d.o.token.empty())
-    throw Error("--http " + d.o.host +
-                ": listening beyond this machine needs --http-token (the page is then opened "
-                "with ?token=…)");
-  auto& svr = d.server;
-  svr.Get("/", [&d](const httplib::Request& req, httplib::Response& res) {
-    if (!d.authorised(req)) {
-      res.status = 403;
-      res.set_content("breathcam: wrong or missing ?token=\n", "text/plain");
-      return;
-    }
-    res.set_content(dashboard_page(), "text/html; charset=utf-8");
-  });
-  svr.Get("/health", [](const httplib::Request&, httplib::Response& res) {
-    res.set_content("ok\n", "text/plain");
-  });
+  d.http = std::make_unique<web::PageServer>(web::PageServerOptions{d.o.host, d.o.port, d.o.token},
+                                             dashboard_page());
+  auto& svr = d.http->server();
   svr.Get("/state", [&d](const httplib::Request& req, httplib::Response& res) {
     if (!d.authorised(req)) {
       res.status = 403;
@@ -162,16 +141,7 @@ Dashboard::Dashboard(DashboardOptions options) : impl_(std::make_unique<Impl>())
         },
         [&d](bool) { --d.clients; });
   });
-  if (d.o.port == 0) {
-    d.port = svr.bind_to_any_port(d.o.host);
-    if (d.port <= 0) throw Error("--http " + d.o.host + ": cannot listen on any port");
-  } else {
-    if (!svr.bind_to_port(d.o.host, d.o.port))
-      throw Error("--http " + d.o.host + ":" + std::to_string(d.o.port) +
-                  ": cannot listen there (in use, or not an address of this machine)");
-    d.port = d.o.port;
-  }
-  d.thread = std::thread([&svr] { svr.listen_after_bind(); });
+  d.http->start();
 }
 
 Dashboard::~Dashboard() {
@@ -180,19 +150,15 @@ Dashboard::~Dashboard() {
     impl_->stopping = true;
     impl_->cv.notify_all();
   }
-  impl_->server.stop();
-  if (impl_->thread.joinable()) impl_->thread.join();
+  impl_->http->stop();
 }
 
 std::string Dashboard::url() const {
-  const std::string host =
-      impl_->o.host.find(':') != std::string::npos ? "[" + impl_->o.host + "]" : impl_->o.host;
-  return "http://" + host + ":" + std::to_string(impl_->port) + "/" +
-         (impl_->o.token.empty() ? "" : "?token=" + impl_->o.token);
+  return impl_->http->url();
 }
 
 int Dashboard::port() const {
-  return impl_->port;
+  return impl_->http->port();
 }
 
 int Dashboard::clients() const {

@@ -3,10 +3,8 @@
 #include <httplib.h>
 
 #include <atomic>
-#include <thread>
 
-#include "io/error.h"
-#include "net/mqtt_client.h"
+#include "web/page_server.h"
 #include "web/ward_page.h"
 
 namespace breathcam::web {
@@ -14,14 +12,8 @@ namespace breathcam::web {
 struct WardServer::Impl {
   const ward::WardState* state = nullptr;
   WardServerOptions o;
-  httplib::Server server;
-  std::thread thread;
-  int port = 0;
+  std::unique_ptr<PageServer> http;
   std::atomic<bool> stopping{false};
-
-  bool authorised(const httplib::Request& req) const {
-    return o.token.empty() || (req.has_param("token") && req.get_param_value("token") == o.token);
-  }
 };
 
 WardServer::WardServer(const ward::WardState& state, WardServerOptions options)
@@ -29,25 +21,10 @@ WardServer::WardServer(const ward::WardState& state, WardServerOptions options)
   Impl& d = *impl_;
   d.state = &state;
   d.o = std::move(options);
-  const std::string where = "--http " + d.o.host + ":" + std::to_string(d.o.port);
-  if (!net::is_loopback_host(d.o.host) && d.o.token.empty())
-    throw Error(where +
-                ": listening beyond this machine needs --http-token (the page is then "
-                "opened with ?token=…)");
-  auto& svr = d.server;
-  svr.Get("/", [&d](const httplib::Request& req, httplib::Response& res) {
-    if (!d.authorised(req)) {
-      res.status = 403;
-      res.set_content("breathcam: wrong or missing ?token=\n", "text/plain");
-      return;
-    }
-    res.set_content(ward_page(), "text/html; charset=utf-8");
-  });
-  svr.Get("/health", [](const httplib::Request&, httplib::Response& res) {
-    res.set_content("ok\n", "text/plain");
-  });
-  svr.Get("/ward.json", [&d](const httplib::Request& req, httplib::Response& res) {
-    if (!d.authorised(req)) {
+  d.http =
+      std::make_unique<PageServer>(PageServerOptions{d.o.host, d.o.port, d.o.token}, ward_page());
+  d.http->server().Get("/ward.json", [&d](const httplib::Request& req, httplib::Response& res) {
+    if (!d.http->authorised(req)) {
       res.status = 403;
       return;
     }
@@ -66,32 +43,20 @@ WardServer::WardServer(const ward::WardState& state, WardServerOptions options)
     res.set_header("Cache-Control", "no-cache");
     res.set_content(d.state->snapshot(), "application/json");
   });
-  if (d.o.port == 0) {
-    d.port = svr.bind_to_any_port(d.o.host);
-    if (d.port <= 0) throw Error("--http " + d.o.host + ": cannot listen on any port");
-  } else {
-    if (!svr.bind_to_port(d.o.host, d.o.port))
-      throw Error(where + ": cannot listen there (in use, or not an address of this machine)");
-    d.port = d.o.port;
-  }
-  d.thread = std::thread([&svr] { svr.listen_after_bind(); });
+  d.http->start();
 }
 
 WardServer::~WardServer() {
   impl_->stopping = true;
-  impl_->server.stop();
-  if (impl_->thread.joinable()) impl_->thread.join();
+  impl_->http->stop();
 }
 
 std::string WardServer::url() const {
-  const std::string host =
-      impl_->o.host.find(':') != std::string::npos ? "[" + impl_->o.host + "]" : impl_->o.host;
-  return "http://" + host + ":" + std::to_string(impl_->port) + "/" +
-         (impl_->o.token.empty() ? "" : "?token=" + impl_->o.token);
+  return impl_->http->url();
 }
 
 int WardServer::port() const {
-  return impl_->port;
+  return impl_->http->port();
 }
 
 }  // namespace breathcam::web

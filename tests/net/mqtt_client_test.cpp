@@ -5,6 +5,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <cstdlib>
+#include <memory>
 #include <mutex>
 #include <thread>
 #include <vector>
@@ -70,6 +71,20 @@ bool eventually(F f, double deadline_s = 30) {
   return f();
 }
 
+// A broker of the test's own, and a client subscribed to `filter` on it.
+struct Watched {
+  TempDir dir;
+  MosquittoBroker broker{dir.str()};
+  Inbox inbox;
+  std::unique_ptr<MqttClient> sub;
+  Watched(const std::string& filter, const std::string& id) {
+    if (!broker.running()) return;
+    sub = std::make_unique<MqttClient>(local(broker.port(), id));
+    sub->subscribe(filter, 1, inbox.handler());
+  }
+  int port() const { return broker.port(); }
+};
+
 std::string error_of(const MqttOptions& o) {
   try {
     MqttClient c(o);
@@ -122,14 +137,11 @@ TEST(MqttClient, BeyondLoopbackNeedsCredentialsOrTls) {
 }
 
 TEST(MqttClient, PublishesAndSubscribes) {
-  TempDir dir;
-  MosquittoBroker broker(dir.str());
-  ASSERT_TRUE(broker.running());
-  Inbox inbox;
-  MqttClient sub(local(broker.port(), "sub"));
-  sub.subscribe("a/#", 1, inbox.handler());
-  EXPECT_THROW(sub.subscribe("a/#/b", 1, inbox.handler()), Error);
-  MqttClient pub(local(broker.port(), "pub"));
+  Watched w("a/#", "sub");
+  ASSERT_TRUE(w.sub);
+  Inbox& inbox = w.inbox;
+  EXPECT_THROW(w.sub->subscribe("a/#/b", 1, inbox.handler()), Error);
+  MqttClient pub(local(w.port(), "pub"));
   // The subscription is in place once a retained message comes back.
   ASSERT_TRUE(pub.publish("a/ready", "1", 1, true));
   ASSERT_TRUE(inbox.wait_for("a/ready 1"));
@@ -150,13 +162,12 @@ TEST(MqttClient, PublishesAndSubscribes) {
 // both clients reconnect by themselves, the QoS 1 message published during
 // the outage arrives, the QoS 0 one is dropped and counted.
 TEST(MqttClient, QoS1PublishedWhileTheBrokerIsDownArrivesAfterItRestarts) {
-  TempDir dir;
-  MosquittoBroker broker(dir.str());
-  ASSERT_TRUE(broker.running());
-  Inbox inbox;
-  MqttClient sub(local(broker.port(), "sub-persistent"));
-  sub.subscribe("w/#", 1, inbox.handler());
-  MqttClient pub(local(broker.port(), "pub-persistent"));
+  Watched w("w/#", "sub-persistent");
+  ASSERT_TRUE(w.sub);
+  Inbox& inbox = w.inbox;
+  MosquittoBroker& broker = w.broker;
+  MqttClient& sub = *w.sub;
+  MqttClient pub(local(w.port(), "pub-persistent"));
   ASSERT_TRUE(pub.publish("w/before", "1", 1, false));
   ASSERT_TRUE(inbox.wait_for("w/before 1"));
 
@@ -201,11 +212,10 @@ TEST(MqttClient, PendingMessagesAreBounded) {
 // that says goodbye. The client that vanishes is a child process killed with
 // SIGKILL; the goodbye is ordered before a marker message on the same broker.
 TEST(MqttClient, WillOnlyWhenTheClientVanishes) {
-  TempDir dir;
-  MosquittoBroker broker(dir.str());
-  Inbox inbox;
-  MqttClient sub(local(broker.port(), "will-watcher"));
-  sub.subscribe("will/#", 1, inbox.handler());
+  Watched w("will/#", "will-watcher");
+  ASSERT_TRUE(w.sub);
+  Inbox& inbox = w.inbox;
+  MosquittoBroker& broker = w.broker;
   MqttClient marker(local(broker.port(), "marker"));
   ASSERT_TRUE(marker.publish("will/ready", "1", 1, true));
   ASSERT_TRUE(inbox.wait_for("will/ready 1"));

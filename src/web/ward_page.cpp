@@ -65,7 +65,7 @@ function makeTile(bed) {
     '<div class="nums"><div><b class="rr">–</b><small>RR /min</small></div>' +
     '<div><b class="vt">–</b><small>Vt mL</small></div><div><b class="it">–</b><small>IT s</small></div></div>' +
     '<canvas></canvas><div class="alarm"></div>';
-  t.querySelector(".name").textContent = "Bed " + bed;
+  t.querySelector(".name").textContent = bed;
   tiles.set(bed, t);
   return t;
 }

@@ -75,7 +75,7 @@ const beds = [{ id: "A1", preset: "apnea", duration: 60 }, { id: "B2", preset: "
   { id: "C3", preset: "spontaneous", duration: 90, kill: true }];
 for (let k = beds.length; k < nBeds; ++k)
   beds.push({ id: `bed-${String(k + 1).padStart(2, "0")}`, preset: k % 4 === 0 ? "apnea" : "spontaneous",
-    duration: 60 });
+    duration: 60, seed: k + 1 });
 const mqtt = `127.0.0.1:${brokerPort}`;
 
 const ward = start(bin, ["ward", "--mqtt", mqtt, "--http", "127.0.0.1:0",
@@ -86,7 +86,7 @@ const url = ward.out.match(/ward: (http:\/\/127\.0\.0\.1:\d+\/)/)[1];
 const monitors = new Map();
 for (const b of beds)
   monitors.set(b.id, start(bin, ["monitor", `sim:${b.preset}`, "--rig", sims[b.preset], "--roi", roi,
-    "--fps", "15", "--duration", String(b.duration), "--realtime", "--apnea-s", "5",
+    "--fps", "15", "--duration", String(b.duration), "--seed", String(b.seed || 1), "--realtime", "--apnea-s", "5",
     "--mqtt", mqtt, "--bed", b.id, "--mqtt-keepalive", "5", "--events", `${tmp}/${b.id}.jsonl`],
     `monitor ${b.id}`));
 

@@ -226,7 +226,7 @@ std::string WardState::snapshot() const {
   }
   return nlohmann::ordered_json{
       {"version", d.version}, {"messages", d.messages}, {"malformed", d.malformed}, {"beds", beds}}
-      .dump();
+      .dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace);  // never throws
 }
 
 uint64_t WardState::version() const {

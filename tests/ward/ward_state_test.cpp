@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <random>
 #include <string>
 
 #include "io/error.h"
@@ -161,4 +162,45 @@ TEST(WardState, BedsAreBounded) {
   EXPECT_FALSE(w.message("breathcam/v1/bed/3/state", state("3", true), kT0));
   EXPECT_TRUE(w.message("breathcam/v1/bed/2/state", state("2", false), kT0));
   EXPECT_EQ(w.beds(), 2u);
+}
+
+// Valid payloads with bytes flipped, cut or repeated (seeded): each is taken
+// or refused, never a crash, and the ward's JSON stays valid.
+TEST(WardState, MangledPayloadsNeverBreakIt) {
+  WardState w;
+  const std::string topics[] = {"breathcam/v1/bed/1/state", "breathcam/v1/bed/1/alarm",
+                                "breathcam/v1/bed/1/figures", "breathcam/v1/bed/1/breath"};
+  const std::string good[] = {
+      state("1", true, R"([{"alarm":"apnea","priority":"high","t_s":25.1,"message":"m"}])"),
+      alarm("1", "alarm_raised", "apnea"),
+      R"({"schema":1,"bed":"1","t_s":3,"figures":{"rr_bpm":31},"curve":[[1,10],[2,11]]})",
+      R"({"schema":1,"bed":"1","time":"t","type":"breath","t_s":4,"breath":{"vt_ml":20}})"};
+  ASSERT_TRUE(w.message(topics[0], good[0], kT0));
+  std::mt19937 rng(7);
+  uint64_t refused = 0;
+  for (int k = 0; k < 20000; ++k) {
+    const size_t which = rng() % 4;
+    std::string p = good[which];
+    for (int edits = 1 + rng() % 3; edits > 0; --edits) {
+      const size_t at = rng() % p.size();
+      switch (rng() % 3) {
+        case 0:
+          p[at] = static_cast<char>(rng() % 256);
+          break;
+        case 1:
+          p.erase(at, rng() % 8);
+          break;
+        default:
+          p.insert(at, p.substr(at, rng() % 8));
+          break;
+      }
+      if (p.empty()) p = "x";
+    }
+    bool ok = true;
+    EXPECT_NO_THROW(ok = w.message(topics[which], p, kT0)) << p;
+    refused += !ok;
+  }
+  EXPECT_EQ(w.malformed(), refused);
+  EXPECT_GT(refused, 1000u);
+  EXPECT_NO_THROW(json::parse(w.snapshot()));
 }

@@ -34,14 +34,14 @@ int64_t wall_us() {
 void run(const WardArgs& a) {
   catch_stop_signals();
   const DashboardOptions h = parse_http_address(a.http);  // the bedside page's --http rules
+  net::MqttOptions mo = mqtt_options(a.mqtt);             // bad addresses before anything starts
+  mo.client_id = a.client_id;
   ward::WardState state;
   web::WardServerOptions wo;
   wo.host = h.host;
   wo.port = h.port;
   wo.token = a.http_token;
   web::WardServer server(state, wo);
-  net::MqttOptions mo = mqtt_options(a.mqtt);
-  mo.client_id = a.client_id;
   net::MqttClient client(mo);
   const std::string filter = std::string(ward::kBedTopicPrefix) + "+/+";
   client.subscribe(filter, 1, [&state](const std::string& topic, const std::string& payload) {

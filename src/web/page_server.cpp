@@ -2,6 +2,7 @@
 
 #include <httplib.h>
 
+#include <chrono>
 #include <thread>
 
 #include "io/error.h"
@@ -64,6 +65,10 @@ void PageServer::start() {
     d.port = d.o.port;
   }
   d.thread = std::thread([&d] { d.server.listen_after_bind(); });
+  // httplib's stop() does nothing before the loop runs: a server stopped
+  // right after starting (an error just after) would never be joined.
+  for (int k = 0; k < 5000 && !d.server.is_running(); ++k)
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
 }
 
 void PageServer::stop() {

@@ -213,6 +213,11 @@ check monitor-mqtt-password-unreadable 1 "^breathcam: error: --mqtt 127.0.0.1:18
 check monitor-mqtt-remote-needs-auth 1 "^breathcam: error: --mqtt 10.0.0.5:1883: a broker beyond this machine needs --mqtt-user" -- "$bin" monitor sim:apnea --mqtt 10.0.0.5:1883 --bed 3
 no_broker=$(python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
 check monitor-mqtt-no-broker 1 "^breathcam: error: --mqtt 127.0.0.1:$no_broker: connection refused" -- "$bin" monitor sim:apnea --mqtt 127.0.0.1:$no_broker --bed 3
+# ward (docs/ward.md; tests/dashboard/ward_test.mjs runs it): the same refusals.
+check ward-needs-mqtt nonzero "\-\-mqtt is required" -- "$bin" ward
+check ward-mqtt-bad-address 1 "^breathcam: error: --mqtt broker.local: expected HOST:PORT" -- "$bin" ward --mqtt broker.local
+check ward-mqtt-no-broker 1 "^breathcam: error: --mqtt 127.0.0.1:$no_broker: connection refused" -- "$bin" ward --mqtt 127.0.0.1:$no_broker --http 127.0.0.1:0
+check ward-http-remote-needs-token 1 "^breathcam: error: --http 10.0.0.5: listening beyond this machine needs --http-token" -- "$bin" ward --mqtt 127.0.0.1:$no_broker --http 10.0.0.5:8090
 # import: a recording a real Azure Kinect wrote (tests/data/fixtures, from ../shared/fixtures), as a session folder.
 fixtures="$(cd "$(dirname "$0")/.." && pwd)/data/fixtures"
 mkv="$fixtures/azure-kinect/recording.mkv"

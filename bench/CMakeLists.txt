@@ -43,3 +43,9 @@ add_executable(bag_bench bag_bench.cpp)
 target_include_directories(bag_bench PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(bag_bench PRIVATE breathcam::io breathcam::rosbag benchmark::benchmark benchmark::benchmark_main)
 target_compile_definitions(bag_bench PRIVATE BREATHCAM_FIXTURES_DIR="${PROJECT_SOURCE_DIR}/tests/data/fixtures")
+
+# Not a Google Benchmark: how many beds one `breathcam ward` follows before its page lags
+# (issue 16, docs/ward.md); starts its own mosquitto on a free loopback port.
+add_executable(ward_scale ward_scale.cpp)
+target_include_directories(ward_scale PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(ward_scale PRIVATE breathcam::ward breathcam::report PkgConfig::HTTPLIB nlohmann_json::nlohmann_json Threads::Threads)

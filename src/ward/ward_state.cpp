@@ -28,6 +28,7 @@ struct Bed {
   std::deque<std::pair<double, double>> curve;
   int64_t last_seen_us = 0;  // the last message while online
   int64_t quiet_since_us = 0;
+  uint64_t changed = 0;  // the ward's version after this bed's latest change
 };
 
 int priority_rank(const std::string& p) {
@@ -188,7 +189,7 @@ bool WardState::message(const std::string& topic, const std::string& payload, in
     ++d.malformed;
     return false;
   }
-  ++d.version;
+  d.beds[where->first].changed = ++d.version;
   d.cv.notify_all();
   return true;
 }
@@ -200,7 +201,7 @@ uint64_t WardState::wait_newer(uint64_t since, double timeout_s) const {
   return d.version;
 }
 
-std::string WardState::snapshot() const {
+std::string WardState::snapshot(uint64_t since) const {
   const Impl& d = *impl_;
   std::lock_guard<std::mutex> lock(d.m);
   std::vector<const std::pair<const std::string, Bed>*> order;
@@ -208,8 +209,11 @@ std::string WardState::snapshot() const {
   std::stable_sort(order.begin(), order.end(),
                    [](const auto* x, const auto* y) { return rank(x->second) < rank(y->second); });
   nlohmann::ordered_json beds = nlohmann::ordered_json::array();
+  nlohmann::ordered_json ids = nlohmann::ordered_json::array();
   for (const auto* kv : order) {
     const Bed& b = kv->second;
+    ids.push_back(kv->first);
+    if (b.changed <= since) continue;
     nlohmann::ordered_json curve = nlohmann::ordered_json::array();
     for (const auto& [t, v] : b.curve) curve.push_back({t, v});
     nlohmann::ordered_json j = {
@@ -224,8 +228,9 @@ std::string WardState::snapshot() const {
     if (!b.online && b.quiet_since_us) j["quiet_since"] = detail::format_utc_us(b.quiet_since_us);
     beds.push_back(j);
   }
-  return nlohmann::ordered_json{
-      {"version", d.version}, {"messages", d.messages}, {"malformed", d.malformed}, {"beds", beds}}
+  return nlohmann::ordered_json{{"version", d.version},   {"since", since},
+                                {"messages", d.messages}, {"malformed", d.malformed},
+                                {"order", ids},           {"beds", beds}}
       .dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace);  // never throws
 }
 

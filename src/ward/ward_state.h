@@ -28,13 +28,15 @@ class WardState {
   /// for a topic outside the tree or a payload that breaks the contract.
   bool message(const std::string& topic, const std::string& payload, int64_t now_us);
 
-  /// The ward as JSON: {"version", "messages", "malformed", "beds": [...]}.
-  /// Beds with alarms first (high, medium, low priority), then the others
-  /// online, then the offline ones; by ID within each. Each bed: "bed",
-  /// "online", "status", "figures", "alarms", "alarm_time" (the latest
-  /// raise's publishing time), "curve" ([t_s, volume_ml] …), "last_seen" and,
-  /// offline, "quiet_since" (UTC times).
-  std::string snapshot() const;
+  /// The ward as JSON: {"version", "since", "messages", "malformed",
+  /// "order", "beds"}. "order" lists every bed's ID: beds with alarms first
+  /// (high, medium, low priority), then the others online, then the offline
+  /// ones; by ID within each. "beds" holds, in that order, those changed
+  /// since version `since` (0: all). Each: "bed", "online", "status",
+  /// "figures", "alarms", "alarm_time" (the latest raise's publishing time),
+  /// "curve" ([t_s, volume_ml] …), "last_seen" and, offline, "quiet_since"
+  /// (UTC times).
+  std::string snapshot(uint64_t since = 0) const;
   /// Grows with every accepted message.
   uint64_t version() const;
   /// Waits up to timeout_s for version() to pass `since`; the version then.

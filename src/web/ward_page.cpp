@@ -25,7 +25,8 @@ const std::string& ward_page() {
   header span { font-size:13px; color:var(--dim); }
   #conn.live::before { content:"● "; color:#2ea043; } #conn.down::before { content:"● "; color:var(--high); }
   #beds { display:grid; grid-template-columns: repeat(auto-fill, minmax(230px, 1fr)); gap:10px; padding:12px 18px; }
-  .tile { background:var(--panel); border-radius:8px; padding:8px 10px; border:3px solid transparent; }
+  /* Each tile laid out and painted on its own: a change in one does not lay out the ward again. */
+  .tile { background:var(--panel); border-radius:8px; padding:8px 10px; border:3px solid transparent; height:150px; contain:strict; }
   .tile .top { display:flex; justify-content:space-between; align-items:baseline; }
   .tile .name { font-size:18px; font-weight:700; }
   .tile .status { font-size:12px; color:var(--dim); max-width:140px; overflow:hidden; text-overflow:ellipsis; white-space:nowrap; }
@@ -49,6 +50,10 @@ const std::string& ward_page() {
 <div id="beds"></div>
 <script>
 const tiles = new Map();  // bed → its tile
+const beds = new Map();   // bed → its latest data (each answer carries the beds changed since the last)
+// Read once: reading a style or a size after the page changed forces the
+// browser to lay it out again, for every tile.
+const LINE = getComputedStyle(document.documentElement).getPropertyValue("--line").trim() || "#58a6ff";
 const fmt = (v, d) => (v === null || v === undefined) ? "–" : Number(v).toFixed(d);
 const clock = (utc) => utc ? new Date(utc).toLocaleTimeString([], {hour12:false}) : "?";
 const worst = (alarms) => {
@@ -69,8 +74,8 @@ function makeTile(bed) {
   tiles.set(bed, t);
   return t;
 }
-function drawCurve(canvas, curve) {
-  const w = canvas.clientWidth, h = canvas.clientHeight;
+function drawCurve(canvas, curve, size) {
+  const [w, h] = size;
   if (canvas.width !== w) canvas.width = w;
   if (canvas.height !== h) canvas.height = h;
   const g = canvas.getContext("2d");
@@ -79,7 +84,7 @@ function drawCurve(canvas, curve) {
   let lo = Infinity, hi = -Infinity;
   for (const p of curve) { lo = Math.min(lo, p[1]); hi = Math.max(hi, p[1]); }
   const t0 = curve[0][0], t1 = curve[curve.length - 1][0], span = Math.max(hi - lo, 1e-6);
-  g.strokeStyle = getComputedStyle(document.body).getPropertyValue("--line");
+  g.strokeStyle = LINE;
   g.lineWidth = 1.5;
   g.beginPath();
   curve.forEach((p, i) => {
@@ -88,7 +93,7 @@ function drawCurve(canvas, curve) {
   });
   g.stroke();
 }
-function update(t, b) {
+function update(t, b, size) {
   const f = b.figures || {};
   t.querySelector(".rr").textContent = fmt(f.rr_bpm, 1);
   t.querySelector(".vt").textContent = fmt(f.vt_ml, 0);
@@ -106,17 +111,24 @@ function update(t, b) {
   const text = !b.online ? "offline since " + clock(b.quiet_since)
              : b.alarms.map(a => a.alarm.replace("_", " ").toUpperCase()).join(" · ");
   t.querySelector(".alarm").textContent = text;
-  drawCurve(t.querySelector("canvas"), b.curve);
+  drawCurve(t.querySelector("canvas"), b.curve, size);
 }
 function render(ward) {
   const box = document.getElementById("beds");
-  ward.beds.forEach((b, i) => {
-    const t = tiles.get(b.bed) || makeTile(b.bed);
-    if (box.children[i] !== t) box.insertBefore(t, box.children[i] || null);
-    update(t, b);
+  for (const b of ward.beds) {
+    beds.set(b.bed, b);
+    if (!tiles.has(b.bed)) box.appendChild(makeTile(b.bed));
+  }
+  const first = box.querySelector("canvas");
+  const size = first ? [first.clientWidth, first.clientHeight] : [0, 0];  // one layout, before any change
+  for (const b of ward.beds) update(tiles.get(b.bed), b, size);
+  ward.order.forEach((id, i) => {
+    const t = tiles.get(id);
+    if (t && box.children[i] !== t) box.insertBefore(t, box.children[i] || null);
   });
-  const online = ward.beds.filter(b => b.online).length;
-  document.getElementById("count").textContent = ward.beds.length + " beds, " + online + " online";
+  let online = 0;
+  for (const b of beds.values()) online += b.online ? 1 : 0;
+  document.getElementById("count").textContent = beds.size + " beds, " + online + " online";
   document.getElementById("malformed").textContent = ward.malformed ? ward.malformed + " malformed messages ignored" : "";
   document.body.dataset.version = ward.version;
 }
@@ -129,7 +141,8 @@ async function poll() {
     if (!r.ok) throw new Error(r.status);
     const ward = await r.json();
     conn.className = "live"; conn.textContent = "live";
-    if (!drawn || ward.version !== version) { version = ward.version; drawn = true; render(ward); }
+    if (ward.version < version) version = 0;  // the ward restarted: ask for every bed again
+    else if (!drawn || ward.version !== version) { version = ward.version; drawn = true; render(ward); }
   } catch (e) {
     conn.className = "down"; conn.textContent = "ward unreachable, retrying";
     await new Promise(ok => setTimeout(ok, 1000));

@@ -28,8 +28,8 @@ WardServer::WardServer(const ward::WardState& state, WardServerOptions options)
       res.status = 403;
       return;
     }
+    uint64_t since = 0;
     if (req.has_param("since")) {
-      uint64_t since = 0;
       try {
         since = std::stoull(req.get_param_value("since"));
       } catch (const std::exception&) {
@@ -41,7 +41,7 @@ WardServer::WardServer(const ward::WardState& state, WardServerOptions options)
         if (d.state->wait_newer(since, 0.25) > since) break;
     }
     res.set_header("Cache-Control", "no-cache");
-    res.set_content(d.state->snapshot(), "application/json");
+    res.set_content(d.state->snapshot(since), "application/json");  // the beds changed since
   });
   d.http->start();
 }

@@ -1,9 +1,9 @@
 #pragma once
 /// The ward's web page (breathcam ward --http): one page for every bed,
 /// served by an HTTP server on its own threads from a WardState. The page
-/// asks /ward.json?since=VERSION, which answers as soon as the ward has
-/// changed (or after a few seconds without change): no browser waits on the
-/// MQTT thread, nor it on a browser.
+/// asks /ward.json?since=VERSION, which answers with the beds changed since
+/// that version as soon as there is one (or after a few seconds without):
+/// no browser waits on the MQTT thread, nor it on a browser.
 #include <memory>
 #include <string>
 

@@ -204,3 +204,22 @@ TEST(WardState, MangledPayloadsNeverBreakIt) {
   EXPECT_GT(refused, 1000u);
   EXPECT_NO_THROW(json::parse(w.snapshot()));
 }
+
+// The page asks for what changed since the version it has: only those beds,
+// with every bed's place in the order.
+TEST(WardState, SnapshotSinceAVersionCarriesTheBedsChangedSince) {
+  WardState w;
+  ASSERT_TRUE(w.message("breathcam/v1/bed/1/state", state("1", true), kT0));
+  ASSERT_TRUE(w.message("breathcam/v1/bed/2/state", state("2", true), kT0));
+  const uint64_t v = w.version();
+  EXPECT_EQ(json::parse(w.snapshot(v))["beds"].size(), 0u);
+  ASSERT_TRUE(w.message("breathcam/v1/bed/2/alarm", alarm("2", "alarm_raised", "apnea"), kT0));
+  const json delta = json::parse(w.snapshot(v));
+  ASSERT_EQ(delta["beds"].size(), 1u);
+  EXPECT_EQ(delta["beds"][0]["bed"], "2");
+  EXPECT_EQ(delta["order"], json::parse(R"(["2","1"])"));
+  EXPECT_EQ(delta["since"], v);
+  EXPECT_EQ(json::parse(w.snapshot())["beds"].size(), 2u);
+  EXPECT_FALSE(w.message("breathcam/v1/bed/1/state", "junk", kT0));  // refused: nothing changed
+  EXPECT_EQ(json::parse(w.snapshot(w.version()))["beds"].size(), 0u);
+}

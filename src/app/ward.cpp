@@ -47,7 +47,7 @@ void run(const WardArgs& a) {
   client.subscribe(filter, 1, [&state](const std::string& topic, const std::string& payload) {
     state.message(topic, payload, wall_us());
   });
-  std::printf("ward: %s following %s on %s\n", server.url().c_str(), filter.c_str(),
+  std::printf("ward: %s following %s on %s\n", server.http().url().c_str(), filter.c_str(),
               client.name().c_str());
   std::fflush(stdout);
   const auto until = std::chrono::steady_clock::now() +

@@ -51,12 +51,8 @@ WardServer::~WardServer() {
   impl_->http->stop();
 }
 
-std::string WardServer::url() const {
-  return impl_->http->url();
-}
-
-int WardServer::port() const {
-  return impl_->http->port();
+const PageServer& WardServer::http() const {
+  return *impl_->http;
 }
 
 }  // namespace breathcam::web

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "ward/ward_state.h"
+#include "web/page_server.h"
 
 namespace breathcam::web {
 
@@ -27,9 +28,8 @@ class WardServer {
   WardServer(const WardServer&) = delete;
   WardServer& operator=(const WardServer&) = delete;
 
-  /// The page's address, token included.
-  std::string url() const;
-  int port() const;
+  /// Its HTTP server: the page's address (url(), token included) and port.
+  const PageServer& http() const;
 
  private:
   struct Impl;

@@ -53,3 +53,9 @@ target_link_libraries(breath_fit_bias PRIVATE breathcam::breath breathcam::sim)
 add_executable(net_throughput net_throughput.cpp)
 target_include_directories(net_throughput PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(net_throughput PRIVATE breathcam::net Threads::Threads)
+
+# Not a Google Benchmark: how many beds one `breathcam ward` follows before its page lags
+# (issue 16, docs/ward.md); starts its own mosquitto on a free loopback port.
+add_executable(ward_scale ward_scale.cpp)
+target_include_directories(ward_scale PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(ward_scale PRIVATE breathcam::ward breathcam::report PkgConfig::HTTPLIB nlohmann_json::nlohmann_json Threads::Threads)

@@ -34,7 +34,8 @@ breathcam_test(sim_tests
           sim/chest_depth_test.cpp
   LIBS breathcam::sim breathcam::calib)
 
-breathcam_test(net_tests SOURCES net/frame_link_test.cpp net/curve_test.cpp LIBS breathcam::net)
+# net/mqtt_client_test.cpp starts its own mosquitto (Debian's) on a free loopback port.
+breathcam_test(net_tests SOURCES net/frame_link_test.cpp net/curve_test.cpp net/mqtt_client_test.cpp LIBS breathcam::net)
 
 # The command line, end to end (exit codes and messages).
 add_executable(session_to_mkv io/session_to_mkv.cpp)
@@ -48,6 +49,21 @@ add_test(NAME cli.end_to_end COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_te
 # The longest test by far (17 min under ASan): a clean checkout has no ctest cost history, so
 # without this it would start last and run alone at the end.
 set_tests_properties(cli.end_to_end PROPERTIES COST 1000)
+
+# monitor --mqtt through a broker of the test's own (Debian's mosquitto and
+# mosquitto-clients; scripts/install-deps.sh installs them): about a minute of
+# real time, the simulator at recorded speed.
+find_program(MOSQUITTO mosquitto PATHS /usr/sbin)
+find_program(MOSQUITTO_SUB mosquitto_sub)
+if(MOSQUITTO AND MOSQUITTO_SUB)
+  add_test(NAME ward.monitor_mqtt COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ward/monitor_mqtt_test.sh $<TARGET_FILE:breathcam>)
+  set_tests_properties(ward.monitor_mqtt PROPERTIES TIMEOUT 600 ENVIRONMENT "PATH=/usr/sbin:$ENV{PATH}")
+else()
+  message(WARNING "ward.monitor_mqtt test not added: needs mosquitto and mosquitto_sub "
+                  "(scripts/install-deps.sh installs them)")
+endif()
+
+breathcam_test(ward_tests SOURCES ward/ward_state_test.cpp LIBS breathcam::ward nlohmann_json::nlohmann_json)
 
 breathcam_test(volume_tests
   SOURCES volume/heightfield_test.cpp volume/auto_roi_test.cpp volume/poisson_volume_test.cpp
@@ -91,6 +107,15 @@ if(NOT BREATHCAM_SANITIZE)
              COMMAND ${NODE} dashboard_test.mjs $<TARGET_FILE:breathcam> ${CMAKE_BINARY_DIR}/test-artifacts
              WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/dashboard)
     set_tests_properties(dashboard.chromium PROPERTIES TIMEOUT 180)
+    # The ward's page (docs/ward.md): three simulated beds through a mosquitto of the
+    # test's own (about 40 s of real time).
+    find_program(MOSQUITTO_FOR_WARD mosquitto PATHS /usr/sbin)
+    if(MOSQUITTO_FOR_WARD)
+      add_test(NAME ward.chromium
+               COMMAND ${NODE} ward_test.mjs $<TARGET_FILE:breathcam> ${CMAKE_BINARY_DIR}/test-artifacts
+               WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/dashboard)
+      set_tests_properties(ward.chromium PROPERTIES TIMEOUT 300 ENVIRONMENT "PATH=/usr/sbin:$ENV{PATH}")
+    endif()
   else()
     message(WARNING "dashboard.chromium test not added: needs node, /usr/bin/chromium and "
                     "tests/dashboard/node_modules (scripts/test.sh installs them)")

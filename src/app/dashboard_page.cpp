@@ -85,11 +85,12 @@ function showAlarms() {
   el.textContent = names.map(n => n.toUpperCase().replace("_", " ") + " since " + alarms[n].wall_time +
     " (t = " + fmt(alarms[n].t_s, 1) + " s): " + (alarms[n].message || "")).join("  ·  ");
 }
-// Each capture agent's link (monitor --subscribe): frames lost, restarts, clock offset.
+// Each capture agent's link (monitor --subscribe): frames lost, restarts, clock offset;
+// by camera name, not in the order the links were first heard from.
 function showNetwork() {
   const el = $("network");
   el.textContent = "";
-  for (const l of Object.values(links)) {
+  for (const l of Object.values(links).sort((a, b) => a.camera < b.camera ? -1 : a.camera > b.camera ? 1 : 0)) {
     const item = document.createElement("span");
     if (l.lost > 0 || l.runs > 1) item.className = "lost";
     item.textContent = l.camera + ": " + l.lost + " frame" + (l.lost === 1 ? "" : "s") + " lost" +

@@ -2,7 +2,7 @@
 // breathing pattern: the whole-breath fit and the local extremum fits alone
 // (issue 12; docs/breath.md). Not a Google Benchmark: an accuracy report.
 //
-//   ./build/bench/breath_fit_bias [--seeds N] [--fps F ...] [--snr S ...]
+//   ./build/bench/breath_fit_bias [--seeds N] [--fps F ...] [--snr S ...] [--pattern TEXT]
 //
 // Each run: 60 s of one pattern (sim::BreathingCurve) on a 1000 mL baseline,
 // sampled at F Hz from a random phase, white Gaussian noise σ = true mean Vt ÷
@@ -67,17 +67,22 @@ struct Tally {
 
 int main(int argc, char** argv) {
   int seeds = 10;
+  std::string only;  // --pattern: the patterns whose name holds this
   std::vector<double> fps, snr;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     const bool more = i + 1 < argc;
     if (a == "--seeds" && more) {
       seeds = std::atoi(argv[++i]);
+    } else if (a == "--pattern" && more) {
+      only = argv[++i];
     } else if ((a == "--fps" || a == "--snr") && more) {
       auto& list = a == "--fps" ? fps : snr;
       while (i + 1 < argc && argv[i + 1][0] != '-') list.push_back(std::atof(argv[++i]));
     } else {
-      std::fprintf(stderr, "usage: breath_fit_bias [--seeds N] [--fps F ...] [--snr S ...]\n");
+      std::fprintf(
+          stderr,
+          "usage: breath_fit_bias [--seeds N] [--fps F ...] [--snr S ...] [--pattern TEXT]\n");
       return 2;
     }
   }
@@ -87,43 +92,44 @@ int main(int argc, char** argv) {
       "pattern | fps | SNR | runs: Vt bias / mean |Vt error| / IT bias / s a run, whole-breath "
       "fit | the same, local fits only\n");
   for (const Pattern& p : patterns())
-    for (double f : fps)
-      for (double s : snr) {
-        Tally t[2];
-        for (int seed = 0; seed < seeds; ++seed) {
-          const sim::BreathingCurve c = make_curve(p, 100 + seed);
-          double vt = 0, it = 0;
-          int n = 0;
-          for (const sim::Breath& b : c.breaths())
-            if (b.t_start_s > 0.5 && b.t_end_s() < 59.5) vt += b.vt_ml, it += b.ti_s, ++n;
-          if (n == 0) continue;
-          vt /= n, it /= n;
-          std::mt19937_64 rng(7919ull * seed + 13);
-          std::normal_distribution<double> gauss(0, vt / s);
-          std::vector<VolumeSample> curve;
-          for (double time = std::uniform_real_distribution<double>(0, 1 / f)(rng); time < 60;
-               time += 1 / f)
-            curve.push_back({time, 1000 + c.volume_ml(time) + gauss(rng)});
-          for (int k = 0; k < 2; ++k) {
-            BreathOptions o;
-            o.fit.enabled = k == 0;
-            const auto start = std::chrono::steady_clock::now();
-            const BreathSummary r = analyse_breaths(curve, o);
-            t[k].seconds +=
-                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-            if (!r.vt_ml || !r.it_s) continue;
-            const double e = 100 * (*r.vt_ml / vt - 1);
-            t[k].vt_err += e, t[k].vt_abs += std::abs(e), t[k].it_err += *r.it_s - it;
-            ++t[k].runs;
+    if (std::string(p.name).find(only) != std::string::npos)
+      for (double f : fps)
+        for (double s : snr) {
+          Tally t[2];
+          for (int seed = 0; seed < seeds; ++seed) {
+            const sim::BreathingCurve c = make_curve(p, 100 + seed);
+            double vt = 0, it = 0;
+            int n = 0;
+            for (const sim::Breath& b : c.breaths())
+              if (b.t_start_s > 0.5 && b.t_end_s() < 59.5) vt += b.vt_ml, it += b.ti_s, ++n;
+            if (n == 0) continue;
+            vt /= n, it /= n;
+            std::mt19937_64 rng(7919ull * seed + 13);
+            std::normal_distribution<double> gauss(0, vt / s);
+            std::vector<VolumeSample> curve;
+            for (double time = std::uniform_real_distribution<double>(0, 1 / f)(rng); time < 60;
+                 time += 1 / f)
+              curve.push_back({time, 1000 + c.volume_ml(time) + gauss(rng)});
+            for (int k = 0; k < 2; ++k) {
+              BreathOptions o;
+              o.fit.enabled = k == 0;
+              const auto start = std::chrono::steady_clock::now();
+              const BreathSummary r = analyse_breaths(curve, o);
+              t[k].seconds +=
+                  std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+              if (!r.vt_ml || !r.it_s) continue;
+              const double e = 100 * (*r.vt_ml / vt - 1);
+              t[k].vt_err += e, t[k].vt_abs += std::abs(e), t[k].it_err += *r.it_s - it;
+              ++t[k].runs;
+            }
           }
+          std::printf("%s | %g | %g |", p.name, f, s);
+          for (const Tally& x : t) {
+            const double n = std::max(1, x.runs);
+            std::printf(" %d runs: %+.2f %% / %.2f %% / %+.3f s / %.2f s |", x.runs, x.vt_err / n,
+                        x.vt_abs / n, x.it_err / n, x.seconds / seeds);
+          }
+          std::printf("\n");
+          std::fflush(stdout);
         }
-        std::printf("%s | %g | %g |", p.name, f, s);
-        for (const Tally& x : t) {
-          const double n = std::max(1, x.runs);
-          std::printf(" %d runs: %+.2f %% / %.2f %% / %+.3f s / %.2f s |", x.runs, x.vt_err / n,
-                      x.vt_abs / n, x.it_err / n, x.seconds / seeds);
-        }
-        std::printf("\n");
-        std::fflush(stdout);
-      }
 }

@@ -218,7 +218,8 @@ double solve(const std::vector<VolumeSample>& curve, double ta, double tb, doubl
   // between the samples), and the prior chooses no pause, the corner where the
   // two meet. A pause the samples show outweighs it.
   const bool kappa_free = o.flow == FlowProfile::Auto || o.flow == FlowProfile::Decelerating;
-  const bool mix_free = o.flow == FlowProfile::Auto;
+  // A pause is a ventilator's: its flow is constant or decelerating, not sinusoidal.
+  const bool mix_free = o.flow == FlowProfile::Auto && !pause;
   std::vector<int> held;
   if (!kappa_free) held.push_back(kKappa);
   if (!mix_free) held.push_back(kMix);

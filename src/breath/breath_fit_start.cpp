@@ -24,6 +24,11 @@ GridStart grid_start(const std::vector<VolumeSample>& curve, const BreathGuess& 
       shapes = {Shape{0, 1, 0}};
       break;
   }
+  // A pause is a ventilator's setting: paused starts keep to its flows.
+  if (pause > 0)
+    shapes.erase(
+        std::remove_if(shapes.begin(), shapes.end(), [](const Shape& s) { return s[kMix] > 0; }),
+        shapes.end());
   for (Shape& s : shapes) s[kPause] = pause;
   const double period = g.t_end_s - g.t_start_s;
   const double ta =

@@ -269,8 +269,6 @@ void start_run(const std::vector<VolumeSample>& curve, const std::vector<BreathG
                size_t first_guess, int m, double dt, double pause, const BreathFitOptions& o,
                Params& p, Shape& shape) {
   p.assign(m + 1, {});
-  // Each breath's start searched on its own window; the run's shape starts
-  // as the most common of theirs.
   std::vector<Shape> shapes;
   for (int j = 0; j < m; ++j) {
     const BreathGuess& g = guesses[first_guess + j];

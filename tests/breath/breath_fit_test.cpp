@@ -54,9 +54,8 @@ void expect_exact(const sim::BreathingCurve& c, double fps, bool sinusoidal,
     if (br.t_start_s < 1 || br.t_end_s() > 29) continue;
     const FittedBreath& x = f[k++];
     ASSERT_TRUE(x.ok) << what << " breath " << k;
-    // The share trades a little against the pause (a sinusoidal flow ends with
-    // none, so the two are nearly alike there): within 0.2 %.
-    EXPECT_NEAR(x.sinusoidal_share, sinusoidal ? 1 : 0, 2e-3) << what << " breath " << k;
+    EXPECT_NEAR(x.sinusoidal_share, sinusoidal ? 1 : 0, 1e-3) << what << " breath " << k;
+    EXPECT_EQ(x.pause_share, 0) << what << " breath " << k;  // no pause taken where there is none
     EXPECT_NEAR(x.t_start_s, br.t_start_s, 1e-3) << what << " breath " << k;
     EXPECT_NEAR(x.t_peak_s, br.t_peak_s(), 1e-3) << what << " breath " << k;
     // The run's last trough is fitted against the start of a breath the run
@@ -128,6 +127,7 @@ TEST(BreathFit, EndInspiratoryPauseExact) {
       if (br.t_start_s < 1 || br.t_end_s() > 29) continue;
       const FittedBreath& x = f[k++];
       ASSERT_TRUE(x.ok) << fps << " fps breath " << k;
+      EXPECT_NEAR(x.pause_share, br.pause_s / br.ti_s, 1e-3) << fps << " fps breath " << k;
       EXPECT_NEAR(x.t_start_s, br.t_start_s, 1e-3) << fps << " fps breath " << k;
       EXPECT_NEAR(x.t_peak_s, br.t_start_s + br.ti_s, 1e-3) << fps << " fps breath " << k;
       EXPECT_NEAR(x.insp_ml, br.vt_ml, 1e-3 * br.vt_ml) << fps << " fps breath " << k;

@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "io/error.h"
+#include "net/loopback.h"
 
 namespace fs = std::filesystem;
 
@@ -169,8 +170,7 @@ CurveKeys read_curve_keys(const std::string& dir) {
 bool is_loopback_endpoint(const std::string& endpoint) {
   if (endpoint.rfind("ipc://", 0) == 0 || endpoint.rfind("inproc://", 0) == 0) return true;
   if (endpoint.rfind("tcp://", 0) != 0) return false;
-  const std::string host = tcp_host(endpoint);
-  return host.rfind("127.", 0) == 0 || host == "::1" || host == "localhost";
+  return is_loopback_host(tcp_host(endpoint));
 }
 
 std::optional<CurveKeys> publisher_keys(const std::string& dir, const std::string& endpoint) {

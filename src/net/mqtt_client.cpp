@@ -12,6 +12,7 @@
 #include <set>
 
 #include "io/error.h"
+#include "net/loopback.h"
 
 namespace breathcam::net {
 
@@ -67,10 +68,6 @@ void parse_mqtt_address(const std::string& address, MqttOptions& o) {
   if (p < 1 || p > 65535) throw Error(where + ": the port must be 1–65535");
   o.host = host;
   o.port = p;
-}
-
-bool is_loopback_host(const std::string& host) {
-  return host == "localhost" || host == "::1" || host.rfind("127.", 0) == 0;
 }
 
 struct MqttClient::Impl {

@@ -44,9 +44,6 @@ struct MqttOptions {
 /// `flag` ("--mqtt x: expected HOST:PORT, e.g. 127.0.0.1:1883").
 void parse_mqtt_address(const std::string& address, MqttOptions& options);
 
-/// True for 127.x.x.x, ::1 and localhost.
-bool is_loopback_host(const std::string& host);
-
 /// What the client has done so far.
 struct MqttCounts {
   uint64_t published = 0;     ///< messages handed to the broker or queued for it

@@ -6,7 +6,7 @@
 #include <thread>
 
 #include "io/error.h"
-#include "net/mqtt_client.h"
+#include "net/loopback.h"
 
 namespace breathcam::web {
 

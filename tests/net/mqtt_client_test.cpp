@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "io/error.h"
+#include "net/loopback.h"
 #include "net/mosquitto_broker.h"
 #include "net/mqtt_client.h"
 #include "test_util.h"

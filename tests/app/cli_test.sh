@@ -215,12 +215,14 @@ grep -qF "refused a server at 127.0.0.1: its public key $(cat "$dir/keys-x/stran
 # restarting the servers: the monitor raises camera_lost and clears it, and a record taken at the
 # same time holds both runs' frames, none lost within a run, as a valid session. (Killed after 35
 # frames: the monitor's heightfield holds its first 30 frames a camera to choose their field order,
-# and a camera lost and back within them is not seen to stop. Back before cam0's replay ends, or
-# the alarm goes on for cam0.)
+# and a camera lost and back within them is not seen to stop.) cam0 replays 24 s and the restarted
+# cam1 only 6 s, so that cam1 is back well before cam0 ends however slow the machine: were cam0
+# to end first, camera_lost would pass from cam1 to cam0 and never clear.
 # (The agents wait for both servers before they send, so that both see every frame.)
-start_agent v "$dir/mon/exp10#cam0" --subscribers 2
-start_agent w "$dir/mon/exp10#cam1" --subscribers 2
-"$bin" monitor --subscribe tcp://127.0.0.1:$port_v --subscribe tcp://127.0.0.1:$port_w --rig "$dir/mon/exp10/truth/rig.json" --roi $roi10 --events "$dir/restart.jsonl" > "$dir/restart-m.txt" 2>&1 &
+"$bin" simulate --preset paper-table1 --experiments 10 --duration 24 --fps 15 --out "$dir/long" >/dev/null 2>&1
+start_agent v "$dir/long/exp10#cam0" --subscribers 2
+start_agent w "$dir/long/exp10#cam1" --subscribers 2
+"$bin" monitor --subscribe tcp://127.0.0.1:$port_v --subscribe tcp://127.0.0.1:$port_w --rig "$dir/long/exp10/truth/rig.json" --roi $roi10 --events "$dir/restart.jsonl" > "$dir/restart-m.txt" 2>&1 &
 pid_m=$!
 "$bin" record --subscribe tcp://127.0.0.1:$port_v --subscribe tcp://127.0.0.1:$port_w --idle-stop 3 -o "$dir/net-restart" > "$dir/restart-r.txt" 2>&1 &
 pid_r=$!
@@ -232,13 +234,13 @@ wait $pid_w 2>/dev/null
 # stopped, and found however far behind the monitor is.
 k0=$(grep -c png "$dir/net-restart/cam0/depth.txt")
 for _ in $(seq 400); do [ "$(grep -c png "$dir/net-restart/cam0/depth.txt")" -ge $((k0 + 10)) ] && break; sleep 0.05; done
-at_port=$port_w start_agent w2 "$dir/mon/exp10#cam1" --subscribers 2
+at_port=$port_w start_agent w2 "$dir/long/exp10#cam1" --subscribers 2 --duration 6
 wait $pid_v $pid_w2
 wait $pid_r
 sleep 1
 kill -INT $pid_m
 wait $pid_m
-grep -q "cam1: 120 frames sent, 0 dropped" "$dir/agent-w2.txt" && echo "ok   agent-restarted-same-port" || { echo "FAIL agent-restarted-same-port"; cat "$dir/agent-w2.txt"; fail=1; }
+grep -q "cam1: 90 frames sent, 0 dropped" "$dir/agent-w2.txt" && echo "ok   agent-restarted-same-port" || { echo "FAIL agent-restarted-same-port"; cat "$dir/agent-w2.txt"; fail=1; }
 # camera_lost for cam1, then cleared, in that order.
 grep -E '"type":"alarm_(raised|cleared)".*"alarm":"camera_lost"' "$dir/restart.jsonl" | head -2 | sed 's/.*"type":"\(alarm_[a-z]*\)".*"message":"\([^"]*\)".*/\1 \2/' > "$dir/restart-alarms.txt"
 [ "$(sed -n 1p "$dir/restart-alarms.txt")" = "alarm_raised cam1 stopped sending frames; monitoring goes on with the others" ] && [ "$(sed -n 2p "$dir/restart-alarms.txt")" = "alarm_cleared every camera is sending again" ] && echo "ok   monitor-agent-restart-alarm" || { echo "FAIL monitor-agent-restart-alarm"; grep camera_lost "$dir/restart.jsonl"; tail -5 "$dir/restart-m.txt"; fail=1; }
@@ -246,7 +248,7 @@ grep -q '"type":"network".*"camera":"cam1","received":[0-9]*,"lost":0,"runs":2' 
 check record-agent-restart-is-a-session 0 "cam1" -- "$bin" inspect "$dir/net-restart" --all-frames
 w1=$(sed -n 's/.*cam1: \([0-9]*\) frames written, \([0-9]*\) received, 0 lost, 2 agent runs.*/\1 \2/p' "$dir/restart-r.txt")
 read -r w_written w_received <<<"$w1"
-[ -n "$w1" ] && [ "$w_written" = "$w_received" ] && [ "$w_written" -ge 155 ] && [ "$(grep -c png "$dir/net-restart/cam1/depth.txt")" = "$w_written" ] && echo "ok   record-agent-restart-both-runs ($w_written frames of cam1)" || { echo "FAIL record-agent-restart-both-runs"; cat "$dir/restart-r.txt"; fail=1; }
+[ -n "$w1" ] && [ "$w_written" = "$w_received" ] && [ "$w_written" -ge 125 ] && [ "$(grep -c png "$dir/net-restart/cam1/depth.txt")" = "$w_written" ] && echo "ok   record-agent-restart-both-runs ($w_written frames of cam1)" || { echo "FAIL record-agent-restart-both-runs"; cat "$dir/restart-r.txt"; fail=1; }
 # Three agents into one record, every frame accounted for (received + lost = sent + dropped): two
 # Kinect v2-like cameras and an Azure-like 640×576 one, sent as cam2. Issue 15's 60 s run of
 # this is bench/three_agents.sh (docs/network.md); here 8 s at 15 fps.

@@ -4,14 +4,20 @@
 // the hand ROI, and prints the slope of the least-squares line from the truth
 // to the curve (1: breaths of the right size) and the rms residual about it.
 //
-//   volume_accuracy [--gain] [--field] [--where] [--duration S] [--seed N]
+//   volume_accuracy [--gain] [--field] [--where] [--holes] [--map] [--cell-mm MM]
+//                   [--hole-fill-cells N] [--duration S] [--seed N]
 //
 // --gain: one thing varied at a time on exp06 and exp09 (the gain's error
 // budget); --field: every mattress-field order with and without the
 // simulator's smooth per-frame error (frame_field_sigma_mm 0.3 mm); --where:
 // where along the body the gain is lost, against the torso mesh drawn from
-// above (the head's shadow, the ends' unseen walls). None: all three. Each
-// case takes a few seconds a simulated second.
+// above (the head's shadow, the ends' unseen walls); --holes: the gain lost in
+// measured, hole-filled and empty cells, as processed (--cell-mm,
+// --hole-fill-cells), on exp01, exp06 and exp09; --map: the same with a map of
+// the loss (1e-4 of the slope per block of 6 × 6 cells, x along the body) and
+// of how often each block is a hole (%). None: --gain, --field and --where.
+// Each case takes a few seconds a simulated second.
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -230,10 +236,120 @@ void where_lost(double duration, uint64_t seed) {
     }
 }
 
+// Where the gain goes by the kind of cell (default sensor, 3 mm cells, as processed): cells
+// some camera measured, cells hole filling gave a height, cells left empty; for each, the slope
+// on the truth of their summed volume, measured and of the torso mesh drawn from above onto
+// the same cells in the same frame (their difference is that kind's loss).
+void holes_lost(double duration, uint64_t seed, const HeightfieldOptions& base, bool map) {
+  std::printf(
+      "\nWhere the gain goes by kind of cell (%.0f s, seed %llu, default sensor, true rig, hand "
+      "ROI, %.1f mm cells, holes filled up to %d cells): slope measured / drawn; by kind, "
+      "measured − drawn (share of cells)\n\n",
+      duration, static_cast<unsigned long long>(seed), base.cell_m * 1e3, base.hole_fill_cells);
+  std::printf(
+      "| session | measured / drawn | measured cells | filled cells | empty cells |\n"
+      "|---|---|---|---|---|\n");
+  for (const int e : {1, 6, 9}) {
+    const sim::Preset p = preset("paper-table1", e, duration, seed);
+    const sim::SessionSpec spec = p.sessions[1].spec;
+    const sim::SimulatedSession s(spec);
+    HeightfieldVolume hv(s.cameras(), s.true_rig(p.board), sim::hand_roi(spec.scene.phantom), base);
+    // Per frame: truth, then measured and drawn volume by kind (0 measured, 1 filled, 2 empty).
+    std::vector<double> truth;
+    std::vector<std::array<double, 3>> vm, vd, share;
+    const auto& faces = s.scene().torso()->faces();
+    std::vector<Eigen::Vector3d> v;
+    std::vector<std::vector<float>> cm, cd;
+    std::vector<double> fr;
+    int nx = 0;
+    hv.set_observer([&](const VolumeSample& q, const HeightGrid& g, double) {
+      truth.push_back(s.torso_volume_ml(q.t_s));
+      HeightGrid d = g;
+      d.clear();
+      s.torso_vertices(q.t_s, v);
+      for (const auto& f : faces)
+        detail::draw_from_above(v[f[0]].cast<float>(), v[f[1]].cast<float>(), v[f[2]].cast<float>(),
+                                1.0f, d);
+      std::array<double, 3> m{0, 0, 0}, dr{0, 0, 0}, n{0, 0, 0};
+      const double cell_ml = g.cell_m * g.cell_m * 1e6;
+      for (size_t c = 0; c < g.h.size(); ++c) {
+        const int kind = g.w[c] > 0 ? 0 : std::isnan(g.h[c]) ? 2 : 1;
+        if (kind != 2) m[kind] += g.h[c] * cell_ml;
+        if (!std::isnan(d.h[c])) dr[kind] += d.h[c] * cell_ml;
+        n[kind] += 1.0 / g.h.size();
+      }
+      vm.push_back(m), vd.push_back(dr), share.push_back(n);
+      if (map) {
+        if (cm.empty()) cm.resize(g.h.size()), cd.resize(g.h.size()), nx = g.nx;
+        for (size_t c = 0; c < g.h.size(); ++c) {
+          cm[c].push_back(std::isnan(g.h[c]) ? 0.f : g.h[c]);
+          if (fr.empty()) fr.assign(g.h.size(), 0.0);
+          fr[c] += g.w[c] > 0 ? 0.0 : 1.0;
+          cd[c].push_back(std::isnan(d.h[c]) ? 0.f : d.h[c]);
+        }
+      }
+    });
+    for (auto src = s.frame_source(); auto f = src->next();) hv.push(*f);
+    hv.finish();
+    const size_t n = truth.size();
+    auto slope = [&](auto get) {
+      double mx = 0, my = 0;
+      for (size_t k = 0; k < n; ++k) mx += truth[k] / n, my += get(k) / n;
+      double sxy = 0, sxx = 0;
+      for (size_t k = 0; k < n; ++k)
+        sxy += (truth[k] - mx) * (get(k) - my), sxx += (truth[k] - mx) * (truth[k] - mx);
+      return sxy / sxx;
+    };
+    double sm = 0, sd = 0, part[3], sh[3] = {0, 0, 0};
+    for (int kind = 0; kind < 3; ++kind) {
+      const double a = slope([&](size_t k) { return vm[k][kind]; });
+      const double b = slope([&](size_t k) { return vd[k][kind]; });
+      sm += a, sd += b, part[kind] = a - b;
+      for (size_t k = 0; k < n; ++k) sh[kind] += share[k][kind] / n;
+    }
+    if (!cm.empty()) {
+      const int ny = static_cast<int>(cm.size()) / nx, B = 6;
+      const double cell_ml = base.cell_m * base.cell_m * 1e6;
+      double mx = 0, sxx = 0;
+      for (size_t k = 0; k < n; ++k) mx += truth[k] / n;
+      for (size_t k = 0; k < n; ++k) sxx += (truth[k] - mx) * (truth[k] - mx);
+      for (int bj = 0; bj < ny; bj += B) {
+        for (int bi = 0; bi < nx; bi += B) {
+          double acc = 0;
+          for (int j = bj; j < std::min(ny, bj + B); ++j)
+            for (int i = bi; i < std::min(nx, bi + B); ++i) {
+              const size_t c = static_cast<size_t>(j) * nx + i;
+              double a = 0, b = 0, ma = 0, mb = 0;
+              for (size_t k = 0; k < n; ++k) ma += cm[c][k] / n, mb += cd[c][k] / n;
+              for (size_t k = 0; k < n; ++k)
+                a += (truth[k] - mx) * (cm[c][k] - ma), b += (truth[k] - mx) * (cd[c][k] - mb);
+              acc += (a - b) / sxx * cell_ml;
+            }
+          std::printf("%5.0f", acc * 1e4);
+        }
+        std::printf("   |");
+        for (int bi = 0; bi < nx; bi += B) {
+          double f = 0;
+          int m = 0;
+          for (int j = bj; j < std::min(ny, bj + B); ++j)
+            for (int i = bi; i < std::min(nx, bi + B); ++i)
+              f += fr[static_cast<size_t>(j) * nx + i] / n, ++m;
+          std::printf("%3.0f", 100 * f / m);
+        }
+        std::printf("\n");
+      }
+    }
+    std::printf("| exp%02d | %.4f / %.4f | %+.4f (%.2f) | %+.4f (%.2f) | %+.4f (%.2f) |\n", e, sm,
+                sd, part[0], sh[0], part[1], sh[1], part[2], sh[2]);
+    std::fflush(stdout);
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  bool gain = false, field = false, where = false;
+  bool gain = false, field = false, where = false, holes = false, map = false;
+  HeightfieldOptions base;
   double duration = 6;
   uint64_t seed = 1;
   for (int i = 1; i < argc; ++i) {
@@ -244,14 +360,22 @@ int main(int argc, char** argv) {
       field = true;
     } else if (a == "--where") {
       where = true;
+    } else if (a == "--holes") {
+      holes = true;
+    } else if (a == "--map") {
+      map = true;
+    } else if (a == "--cell-mm" && i + 1 < argc) {
+      base.cell_m = std::atof(argv[++i]) * 1e-3;
+    } else if (a == "--hole-fill-cells" && i + 1 < argc) {
+      base.hole_fill_cells = std::atoi(argv[++i]);
     } else if (a == "--duration" && i + 1 < argc) {
       duration = std::atof(argv[++i]);
     } else if (a == "--seed" && i + 1 < argc) {
       seed = std::strtoull(argv[++i], nullptr, 10);
     } else {
-      std::fprintf(
-          stderr,
-          "usage: volume_accuracy [--gain] [--field] [--where] [--duration S] [--seed N]\n");
+      std::fprintf(stderr,
+                   "usage: volume_accuracy [--gain] [--field] [--where] [--holes] [--map] "
+                   "[--cell-mm MM] [--hole-fill-cells N] [--duration S] [--seed N]\n");
       return 2;
     }
   }
@@ -259,9 +383,10 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "volume_accuracy: --duration must be positive\n");
     return 2;
   }
-  if (!gain && !field && !where) gain = field = where = true;
+  if (!gain && !field && !where && !holes && !map) gain = field = where = true;
   if (gain) gain_budget(duration, seed);
   if (field) field_orders(duration, seed);
   if (where) where_lost(duration, seed);
+  if (holes || map) holes_lost(duration, seed, base, map);
   return 0;
 }

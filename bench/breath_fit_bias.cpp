@@ -9,8 +9,8 @@
 // S; analyse_breaths() with default options, and with the fit off
 // (`--no-breath-fit`). Truth: the mean Vt and IT of the breaths wholly inside
 // [0.5, 59.5] s. Printed per pattern, rate and SNR: runs that gave Vt and IT,
-// their mean error (the bias, %, s), their mean |Vt error| (%) and the mean
-// analysis time.
+// their mean error (the bias, %, s), their mean |Vt error| (%), the SD of the
+// run's IT error between runs, and the mean analysis time.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -60,7 +60,7 @@ sim::BreathingCurve make_curve(const Pattern& p, uint64_t seed) {
 
 struct Tally {
   int runs = 0;
-  double vt_err = 0, vt_abs = 0, it_err = 0, seconds = 0;
+  double vt_err = 0, vt_abs = 0, it_err = 0, it_err2 = 0, seconds = 0;
 };
 
 }  // namespace
@@ -89,7 +89,9 @@ int main(int argc, char** argv) {
   if (fps.empty()) fps = {15};
   if (snr.empty()) snr = {4, 6, 10};
   std::printf(
-      "pattern | fps | SNR | runs: Vt bias / mean |Vt error| / IT bias / s a run, whole-breath "
+      "pattern | fps | SNR | runs: Vt bias / mean |Vt error| / IT bias ± SD between runs / s a "
+      "run, "
+      "whole-breath "
       "fit | the same, local fits only\n");
   for (const Pattern& p : patterns())
     if (std::string(p.name).find(only) != std::string::npos)
@@ -120,14 +122,19 @@ int main(int argc, char** argv) {
               if (!r.vt_ml || !r.it_s) continue;
               const double e = 100 * (*r.vt_ml / vt - 1);
               t[k].vt_err += e, t[k].vt_abs += std::abs(e), t[k].it_err += *r.it_s - it;
+              t[k].it_err2 += (*r.it_s - it) * (*r.it_s - it);
               ++t[k].runs;
             }
           }
           std::printf("%s | %g | %g |", p.name, f, s);
           for (const Tally& x : t) {
             const double n = std::max(1, x.runs);
-            std::printf(" %d runs: %+.2f %% / %.2f %% / %+.3f s / %.2f s |", x.runs, x.vt_err / n,
-                        x.vt_abs / n, x.it_err / n, x.seconds / seeds);
+            const double it_sd =
+                x.runs > 1
+                    ? std::sqrt(std::max(0.0, (x.it_err2 - x.it_err * x.it_err / n) / (n - 1)))
+                    : 0.0;
+            std::printf(" %d runs: %+.2f %% / %.2f %% / %+.3f ± %.3f s / %.2f s |", x.runs,
+                        x.vt_err / n, x.vt_abs / n, x.it_err / n, it_sd, x.seconds / seeds);
           }
           std::printf("\n");
           std::fflush(stdout);

@@ -400,6 +400,24 @@ std::vector<FittedBreath> fit_breaths(const std::vector<VolumeSample>& curve,
     // than its parameter's worth (Akaike: the cost, half the χ², falls by
     // more than 1).
     double cost = solve(curve, ta, tb, sigma, p, shape, o, false);
+    const double cost_free = cost;
+    // The flow shape's two parameters (κ, w) are the run's: fitted in noise,
+    // they trade against every breath's corners at once, and the run's IT
+    // with them. So the nested shape nearest the free fit, sinusoidal flow
+    // (w = 1, no shape parameter), solved from its own start, is kept unless
+    // the free shape fits better by more than its two parameters' worth
+    // (Akaike: the cost falls by more than 2). (The free solve can also stop
+    // at the bound w = 1, where κ does nothing, short of that shape's best.)
+    // The pause's basin below is weighed against the free fit, as before.
+    if (o.flow == FlowProfile::Auto && shape[kMix] >= 0.5) {
+      BreathFitOptions o_sin = o;
+      o_sin.flow = FlowProfile::Sinusoidal;
+      Params p_sin;
+      Shape shape_sin;
+      start_run(curve, guesses, run.first, m, dt, 0, o_sin, p_sin, shape_sin);
+      const double c = solve(curve, ta, tb, sigma, p_sin, shape_sin, o_sin, false);
+      if (c <= cost + 2) cost = c, p.swap(p_sin), shape = shape_sin;
+    }
     if (o.flow != FlowProfile::Sinusoidal) {
       Params p_paused;
       Shape shape_paused;
@@ -409,7 +427,7 @@ std::vector<FittedBreath> fit_breaths(const std::vector<VolumeSample>& curve,
       std::vector<double> ti;
       for (int j = 0; j < m; ++j) ti.push_back(std::exp(p_paused[j][kLogTi]));
       const bool seen = shape_paused[kPause] * median(ti) > dt;
-      if (seen && c < cost - 1) cost = c, p.swap(p_paused), shape = shape_paused;
+      if (seen && c < cost_free - 1) cost = c, p.swap(p_paused), shape = shape_paused;
     }
     if (!std::isfinite(cost)) continue;
     for (int j = 0; j < m; ++j) {

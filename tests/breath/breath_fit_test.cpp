@@ -172,6 +172,37 @@ TEST(BreathFit, InterpolatedCamerasExact) {
 }
 
 // Off, nothing is fitted.
+// Sinusoidal (spontaneous) breaths in noise, SNR 15 at 30 fps: the run's flow
+// shape is its own two parameters, which in noise trade against every
+// breath's corners at once. The fit keeps the nested sinusoidal shape unless
+// the free one fits better by more than those parameters' worth, so the run's
+// IT stays unbiased: each seed's mean IT within 10 ms of the truth (60 s,
+// 36–39 breaths a seed). With the free shape kept, 3 of these 8 seeds were
+// 11–28 ms off, and the spontaneous preset end to end 35 and 48 ms short.
+TEST(BreathFit, SpontaneousInNoiseKeepsItsShape) {
+  sim::SpontaneousSettings s;  // 40 /min, 30 mL, IT 0.5 s
+  for (unsigned seed = 1; seed <= 8; ++seed) {
+    const auto c = sim::BreathingCurve::spontaneous(s, 62, seed);
+    const double noise = s.vt_ml / 15;
+    const auto curve = sample(c, 60, 30, noise, seed);
+    const auto g = guesses(c, 1, 59, 30, seed);
+    ASSERT_GE(g.size(), 10u);
+    const auto f = fit_breaths(curve, g, noise, {});
+    double err = 0;
+    int n = 0;
+    size_t k = 0;
+    for (const auto& br : c.breaths()) {
+      if (br.t_start_s < 1 || br.t_end_s() > 59) continue;
+      const FittedBreath& x = f[k++];
+      if (!x.ok) continue;
+      err += (x.t_peak_s - x.t_start_s) - br.ti_s;
+      ++n;
+    }
+    ASSERT_GE(n, 10) << "seed " << seed;
+    EXPECT_LT(std::abs(err / n), 0.01) << "seed " << seed;
+  }
+}
+
 TEST(BreathFit, Off) {
   sim::VentilatorSettings v;
   const auto c = sim::BreathingCurve::ventilator(v, 32, 0.37);

@@ -171,14 +171,13 @@ TEST(BreathFit, InterpolatedCamerasExact) {
   EXPECT_GT(low, 0.005 * v.vt_ml);  // the corners rounded, unmodelled
 }
 
-// Off, nothing is fitted.
 // Sinusoidal (spontaneous) breaths in noise, SNR 15 at 30 fps: the run's flow
 // shape is its own two parameters, which in noise trade against every
 // breath's corners at once. The fit keeps the nested sinusoidal shape unless
 // the free one fits better by more than those parameters' worth, so the run's
 // IT stays unbiased: each seed's mean IT within 10 ms of the truth (60 s,
 // 36–39 breaths a seed). With the free shape kept, 3 of these 8 seeds were
-// 11–28 ms off, and the spontaneous preset end to end 35 and 48 ms short.
+// 11–28 ms off, and the spontaneous preset end to end 34 and 49 ms short.
 TEST(BreathFit, SpontaneousInNoiseKeepsItsShape) {
   sim::SpontaneousSettings s;  // 40 /min, 30 mL, IT 0.5 s
   for (unsigned seed = 1; seed <= 8; ++seed) {
@@ -203,6 +202,7 @@ TEST(BreathFit, SpontaneousInNoiseKeepsItsShape) {
   }
 }
 
+// Off, nothing is fitted.
 TEST(BreathFit, Off) {
   sim::VentilatorSettings v;
   const auto c = sim::BreathingCurve::ventilator(v, 32, 0.37);

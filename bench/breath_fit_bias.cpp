@@ -90,9 +90,7 @@ int main(int argc, char** argv) {
   if (snr.empty()) snr = {4, 6, 10};
   std::printf(
       "pattern | fps | SNR | runs: Vt bias / mean |Vt error| / IT bias ± SD between runs / s a "
-      "run, "
-      "whole-breath "
-      "fit | the same, local fits only\n");
+      "run, whole-breath fit | the same, local fits only\n");
   for (const Pattern& p : patterns())
     if (std::string(p.name).find(only) != std::string::npos)
       for (double f : fps)

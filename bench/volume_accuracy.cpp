@@ -169,6 +169,32 @@ void field_orders(double duration, uint64_t seed) {
     }
 }
 
+// The least-squares slope of y(k) on the truth: how much of each mL of the
+// true volume's change y follows.
+template <typename Y>
+double slope_on_truth(const std::vector<double>& truth, Y y) {
+  const size_t n = truth.size();
+  double mt = 0, my = 0;
+  for (size_t k = 0; k < n; ++k) mt += truth[k] / n, my += y(k) / n;
+  double sty = 0, stt = 0;
+  for (size_t k = 0; k < n; ++k)
+    sty += (truth[k] - mt) * (y(k) - my), stt += (truth[k] - mt) * (truth[k] - mt);
+  return sty / stt;
+}
+
+// The torso mesh at t drawn from above onto a grid like `like` (what a camera
+// above every cell would see); `v` is scratch for the vertices.
+HeightGrid drawn_torso(const sim::SimulatedSession& s, double t, const HeightGrid& like,
+                       std::vector<Eigen::Vector3d>& v) {
+  HeightGrid d = like;
+  d.clear();
+  s.torso_vertices(t, v);
+  for (const auto& f : s.scene().torso()->faces())
+    detail::draw_from_above(v[f[0]].cast<float>(), v[f[1]].cast<float>(), v[f[2]].cast<float>(),
+                            1.0f, d);
+  return d;
+}
+
 // Where the gain goes: each cell's regression on the truth, measured and as
 // the torso mesh drawn from above onto the same grid (what a camera above
 // every cell would see), summed by part of the torso. Dithered ideal sensor,
@@ -194,38 +220,22 @@ void where_lost(double duration, uint64_t seed) {
       HeightfieldVolume hv(s.cameras(), s.true_rig(p.board), sim::hand_roi(spec.scene.phantom), ho);
       std::vector<std::vector<float>> meas, drawn;
       std::vector<double> truth;
-      const auto& faces = s.scene().torso()->faces();
       std::vector<Eigen::Vector3d> v;
       hv.set_observer([&](const VolumeSample& q, const HeightGrid& g, double) {
         truth.push_back(s.torso_volume_ml(q.t_s));
         meas.push_back(g.h);
-        HeightGrid d = g;
-        d.clear();
-        s.torso_vertices(q.t_s, v);
-        for (const auto& f : faces)
-          detail::draw_from_above(v[f[0]].cast<float>(), v[f[1]].cast<float>(),
-                                  v[f[2]].cast<float>(), 1.0f, d);
-        drawn.push_back(d.h);
+        drawn.push_back(drawn_torso(s, q.t_s, g, v).h);
       });
       for (auto src = s.frame_source(); auto f = src->next();) hv.push(*f);
       hv.finish();
       const HeightGrid& g = hv.last_grid();
-      const size_t n = truth.size();
-      double mt = 0, vt = 0;
-      for (double x : truth) mt += x / n;
-      for (double x : truth) vt += (x - mt) * (x - mt);
       const double cell_ml = g.cell_m * g.cell_m * 1e6;
       auto h = [](float x) { return std::isnan(x) ? 0.0 : static_cast<double>(x); };
       double sm = 0, sd = 0, part[3] = {0, 0, 0};
       const auto& ph = spec.scene.phantom;
       for (size_t c = 0; c < g.h.size(); ++c) {
-        double mm = 0, md = 0, cm = 0, cd = 0;
-        for (size_t k = 0; k < n; ++k) mm += h(meas[k][c]) / n, md += h(drawn[k][c]) / n;
-        for (size_t k = 0; k < n; ++k) {
-          cm += (truth[k] - mt) * (h(meas[k][c]) - mm);
-          cd += (truth[k] - mt) * (h(drawn[k][c]) - md);
-        }
-        const double gm = cm / vt * cell_ml, gd = cd / vt * cell_ml;
+        const double gm = slope_on_truth(truth, [&](size_t k) { return h(meas[k][c]); }) * cell_ml;
+        const double gd = slope_on_truth(truth, [&](size_t k) { return h(drawn[k][c]); }) * cell_ml;
         sm += gm, sd += gd;
         const double x = (g.x0 + (c % g.nx + 0.5) * g.cell_m - ph.center.x()) / ph.half_length_m;
         part[x < -0.6 ? 0 : x > 0.6 ? 2 : 1] += gm - gd;
@@ -254,24 +264,20 @@ void holes_lost(double duration, uint64_t seed, const HeightfieldOptions& base, 
     const sim::SessionSpec spec = p.sessions[1].spec;
     const sim::SimulatedSession s(spec);
     HeightfieldVolume hv(s.cameras(), s.true_rig(p.board), sim::hand_roi(spec.scene.phantom), base);
-    // Per frame: truth, then measured and drawn volume by kind (0 measured, 1 filled, 2 empty).
+    // Per frame: truth, then measured and drawn volume by kind (0 measured, 1 filled, 2 empty),
+    // and the kinds' shares of the cells; with --map, every cell's measured and drawn height
+    // (empty: 0) and how many frames it was a hole.
     std::vector<double> truth;
     std::vector<std::array<double, 3>> vm, vd, share;
-    const auto& faces = s.scene().torso()->faces();
     std::vector<Eigen::Vector3d> v;
     std::vector<std::vector<float>> cm, cd;
-    std::vector<double> fr;
+    std::vector<double> holes;
     int nx = 0;
+    const double cell_ml = base.cell_m * base.cell_m * 1e6;
     hv.set_observer([&](const VolumeSample& q, const HeightGrid& g, double) {
       truth.push_back(s.torso_volume_ml(q.t_s));
-      HeightGrid d = g;
-      d.clear();
-      s.torso_vertices(q.t_s, v);
-      for (const auto& f : faces)
-        detail::draw_from_above(v[f[0]].cast<float>(), v[f[1]].cast<float>(), v[f[2]].cast<float>(),
-                                1.0f, d);
+      const HeightGrid d = drawn_torso(s, q.t_s, g, v);
       std::array<double, 3> m{0, 0, 0}, dr{0, 0, 0}, n{0, 0, 0};
-      const double cell_ml = g.cell_m * g.cell_m * 1e6;
       for (size_t c = 0; c < g.h.size(); ++c) {
         const int kind = g.w[c] > 0 ? 0 : std::isnan(g.h[c]) ? 2 : 1;
         if (kind != 2) m[kind] += g.h[c] * cell_ml;
@@ -279,64 +285,47 @@ void holes_lost(double duration, uint64_t seed, const HeightfieldOptions& base, 
         n[kind] += 1.0 / g.h.size();
       }
       vm.push_back(m), vd.push_back(dr), share.push_back(n);
-      if (map) {
-        if (cm.empty()) cm.resize(g.h.size()), cd.resize(g.h.size()), nx = g.nx;
-        for (size_t c = 0; c < g.h.size(); ++c) {
-          cm[c].push_back(std::isnan(g.h[c]) ? 0.f : g.h[c]);
-          if (fr.empty()) fr.assign(g.h.size(), 0.0);
-          fr[c] += g.w[c] > 0 ? 0.0 : 1.0;
-          cd[c].push_back(std::isnan(d.h[c]) ? 0.f : d.h[c]);
-        }
+      if (!map) return;
+      if (cm.empty()) cm.resize(g.h.size()), cd.resize(g.h.size()), holes.assign(g.h.size(), 0);
+      nx = g.nx;
+      for (size_t c = 0; c < g.h.size(); ++c) {
+        cm[c].push_back(std::isnan(g.h[c]) ? 0.f : g.h[c]);
+        cd[c].push_back(std::isnan(d.h[c]) ? 0.f : d.h[c]);
+        holes[c] += g.w[c] > 0 ? 0.0 : 1.0;
       }
     });
     for (auto src = s.frame_source(); auto f = src->next();) hv.push(*f);
     hv.finish();
     const size_t n = truth.size();
-    auto slope = [&](auto get) {
-      double mx = 0, my = 0;
-      for (size_t k = 0; k < n; ++k) mx += truth[k] / n, my += get(k) / n;
-      double sxy = 0, sxx = 0;
-      for (size_t k = 0; k < n; ++k)
-        sxy += (truth[k] - mx) * (get(k) - my), sxx += (truth[k] - mx) * (truth[k] - mx);
-      return sxy / sxx;
-    };
     double sm = 0, sd = 0, part[3], sh[3] = {0, 0, 0};
     for (int kind = 0; kind < 3; ++kind) {
-      const double a = slope([&](size_t k) { return vm[k][kind]; });
-      const double b = slope([&](size_t k) { return vd[k][kind]; });
+      const double a = slope_on_truth(truth, [&](size_t k) { return vm[k][kind]; });
+      const double b = slope_on_truth(truth, [&](size_t k) { return vd[k][kind]; });
       sm += a, sd += b, part[kind] = a - b;
       for (size_t k = 0; k < n; ++k) sh[kind] += share[k][kind] / n;
     }
-    if (!cm.empty()) {
+    if (map) {
       const int ny = static_cast<int>(cm.size()) / nx, B = 6;
-      const double cell_ml = base.cell_m * base.cell_m * 1e6;
-      double mx = 0, sxx = 0;
-      for (size_t k = 0; k < n; ++k) mx += truth[k] / n;
-      for (size_t k = 0; k < n; ++k) sxx += (truth[k] - mx) * (truth[k] - mx);
+      // Each block of B × B cells: its loss (1e-4 of the slope), then how often it was a hole (%).
       for (int bj = 0; bj < ny; bj += B) {
+        std::string share_row;
         for (int bi = 0; bi < nx; bi += B) {
-          double acc = 0;
+          double loss = 0, hole = 0;
+          int cells = 0;
           for (int j = bj; j < std::min(ny, bj + B); ++j)
-            for (int i = bi; i < std::min(nx, bi + B); ++i) {
+            for (int i = bi; i < std::min(nx, bi + B); ++i, ++cells) {
               const size_t c = static_cast<size_t>(j) * nx + i;
-              double a = 0, b = 0, ma = 0, mb = 0;
-              for (size_t k = 0; k < n; ++k) ma += cm[c][k] / n, mb += cd[c][k] / n;
-              for (size_t k = 0; k < n; ++k)
-                a += (truth[k] - mx) * (cm[c][k] - ma), b += (truth[k] - mx) * (cd[c][k] - mb);
-              acc += (a - b) / sxx * cell_ml;
+              loss += (slope_on_truth(truth, [&](size_t k) { return cm[c][k]; }) -
+                       slope_on_truth(truth, [&](size_t k) { return cd[c][k]; })) *
+                      cell_ml;
+              hole += holes[c] / n;
             }
-          std::printf("%5.0f", acc * 1e4);
+          std::printf("%5.0f", loss * 1e4);
+          char buf[8];
+          std::snprintf(buf, sizeof buf, "%3.0f", 100 * hole / cells);
+          share_row += buf;
         }
-        std::printf("   |");
-        for (int bi = 0; bi < nx; bi += B) {
-          double f = 0;
-          int m = 0;
-          for (int j = bj; j < std::min(ny, bj + B); ++j)
-            for (int i = bi; i < std::min(nx, bi + B); ++i)
-              f += fr[static_cast<size_t>(j) * nx + i] / n, ++m;
-          std::printf("%3.0f", 100 * f / m);
-        }
-        std::printf("\n");
+        std::printf("   |%s\n", share_row.c_str());
       }
     }
     std::printf("| exp%02d | %.4f / %.4f | %+.4f (%.2f) | %+.4f (%.2f) | %+.4f (%.2f) |\n", e, sm,

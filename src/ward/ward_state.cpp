@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <condition_variable>
 #include <deque>
 #include <map>
@@ -19,14 +20,22 @@ using json = nlohmann::ordered_json;
 
 namespace {
 
+// A curve point and the ward's version that brought it, so that an answer
+// carries only the points its asker has not seen.
+struct CurvePoint {
+  double t, v;
+  uint64_t version;
+};
+
 struct Bed {
   bool online = false;
   std::string status = "unknown";
   json figures = nullptr;
   json alarms = json::array();  // [{"alarm","priority","t_s","message"}]
   std::string alarm_time;       // publishing time of the latest raise
-  std::deque<std::pair<double, double>> curve;
-  int64_t last_seen_us = 0;  // the last message while online
+  std::deque<CurvePoint> curve;
+  uint64_t curve_restart = 0;  // the version at which the curve last started over
+  int64_t last_seen_us = 0;    // the last message while online
   int64_t quiet_since_us = 0;
   uint64_t changed = 0;  // the ward's version after this bed's latest change
 };
@@ -142,12 +151,16 @@ struct WardState::Impl {
                              [&](const json& x) { return x["alarm"] == p["alarm"]; }),
               a.end());
     } else if (leaf == kFigures) {
+      const uint64_t v = version + 1;  // this message's version (message() counts it)
       for (const json& pt : p.value("curve", json::array())) {
         const double t = pt[0];
-        if (!b.curve.empty() && t <= b.curve.back().first) b.curve.clear();  // the bed started over
-        b.curve.emplace_back(t, pt[1].get<double>());
+        if (!b.curve.empty() && t <= b.curve.back().t) {  // the bed started over
+          b.curve.clear();
+          b.curve_restart = v;
+        }
+        b.curve.push_back({t, pt[1].get<double>(), v});
       }
-      while (!b.curve.empty() && b.curve.front().first < b.curve.back().first - o.curve_s)
+      while (!b.curve.empty() && b.curve.front().t < b.curve.back().t - o.curve_s)
         b.curve.pop_front();
     }
     return true;
@@ -214,8 +227,15 @@ std::string WardState::snapshot(uint64_t since) const {
     const Bed& b = kv->second;
     ids.push_back(kv->first);
     if (b.changed <= since) continue;
+    // Only the points the asker has not seen, unless it has none (since 0)
+    // or the curve started over since; to a millisecond and 0.01 mL, which
+    // a tile's curve cannot show anyway (with 200 beds, every point every
+    // answer made answers of 0.5 MB four times a second).
+    const bool full = since == 0 || b.curve_restart > since;
     nlohmann::ordered_json curve = nlohmann::ordered_json::array();
-    for (const auto& [t, v] : b.curve) curve.push_back({t, v});
+    for (const CurvePoint& q : b.curve)
+      if (full || q.version > since)
+        curve.push_back({std::round(q.t * 1e3) / 1e3, std::round(q.v * 1e2) / 1e2});
     nlohmann::ordered_json j = {
         {"bed", kv->first},
         {"online", b.online},
@@ -224,13 +244,18 @@ std::string WardState::snapshot(uint64_t since) const {
         {"alarms", b.alarms},
         {"alarm_time", b.alarm_time},
         {"curve", curve},
+        {"curve_full", full},
         {"last_seen", b.last_seen_us ? detail::format_utc_us(b.last_seen_us) : ""}};
     if (!b.online && b.quiet_since_us) j["quiet_since"] = detail::format_utc_us(b.quiet_since_us);
     beds.push_back(j);
   }
-  return nlohmann::ordered_json{{"version", d.version},   {"since", since},
-                                {"messages", d.messages}, {"malformed", d.malformed},
-                                {"order", ids},           {"beds", beds}}
+  return nlohmann::ordered_json{{"version", d.version},
+                                {"since", since},
+                                {"messages", d.messages},
+                                {"malformed", d.malformed},
+                                {"curve_s", d.o.curve_s},
+                                {"order", ids},
+                                {"beds", beds}}
       .dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace);  // never throws
 }
 

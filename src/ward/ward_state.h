@@ -29,13 +29,16 @@ class WardState {
   bool message(const std::string& topic, const std::string& payload, int64_t now_us);
 
   /// The ward as JSON: {"version", "since", "messages", "malformed",
-  /// "order", "beds"}. "order" lists every bed's ID: beds with alarms first
-  /// (high, medium, low priority), then the others online, then the offline
-  /// ones; by ID within each. "beds" holds, in that order, those changed
-  /// since version `since` (0: all). Each: "bed", "online", "status",
+  /// "curve_s", "order", "beds"}. "order" lists every bed's ID: beds with
+  /// alarms first (high, medium, low priority), then the others online, then
+  /// the offline ones; by ID within each. "beds" holds, in that order, those
+  /// changed since version `since` (0: all). Each: "bed", "online", "status",
   /// "figures", "alarms", "alarm_time" (the latest raise's publishing time),
-  /// "curve" ([t_s, volume_ml] …), "last_seen" and, offline, "quiet_since"
-  /// (UTC times).
+  /// "curve" ([t_s, volume_ml] …, to 1 ms and 0.01 mL), "curve_full",
+  /// "last_seen" and, offline, "quiet_since" (UTC times). "curve" holds the
+  /// points that arrived after version `since`, to be appended to what the
+  /// asker has and trimmed to the last curve_s seconds; with "curve_full"
+  /// (since 0, or the bed's curve started over) it is the whole curve.
   std::string snapshot(uint64_t since = 0) const;
   /// Grows with every accepted message.
   uint64_t version() const;

@@ -51,6 +51,7 @@ const std::string& ward_page() {
 <script>
 const tiles = new Map();  // bed → its tile
 const beds = new Map();   // bed → its latest data (each answer carries the beds changed since the last)
+const curves = new Map(); // bed → its curve, [t_s, mL] …: each answer brings the new points
 // Read once: reading a style or a size after the page changed forces the
 // browser to lay it out again, for every tile.
 const LINE = getComputedStyle(document.documentElement).getPropertyValue("--line").trim() || "#58a6ff";
@@ -113,9 +114,23 @@ function update(t, b, size) {
   t.querySelector(".alarm").textContent = text;
   drawCurve(t.querySelector("canvas"), b.curve, size);
 }
+// The bed's curve with the answer's points: appended (or, curve_full, in
+// place of what the page had) and trimmed to the ward's span.
+function mergeCurve(b, span) {
+  let c = b.curve_full || !curves.has(b.bed) ? b.curve : curves.get(b.bed).concat(b.curve);
+  if (c.length) {
+    const from = c[c.length - 1][0] - span;
+    let i = 0;
+    while (i < c.length && c[i][0] < from) ++i;
+    if (i) c = c.slice(i);
+  }
+  curves.set(b.bed, c);
+  return c;
+}
 function render(ward) {
   const box = document.getElementById("beds");
   for (const b of ward.beds) {
+    b.curve = mergeCurve(b, ward.curve_s || 20);
     beds.set(b.bed, b);
     if (!tiles.has(b.bed)) box.appendChild(makeTile(b.bed));
   }

@@ -118,6 +118,39 @@ TEST(WardState, FiguresCarryACurveThatIsKeptShort) {
   EXPECT_EQ(b["figures"]["rr_bpm"], 31);
 }
 
+// An answer since a version carries only the points that came after it; the
+// whole curve again once the bed starts over (its stream time goes back).
+TEST(WardState, AnswersCarryOnlyNewCurvePoints) {
+  WardState w;
+  ASSERT_TRUE(w.message("breathcam/v1/bed/1/state", state("1", true), kT0));
+  ASSERT_TRUE(w.message("breathcam/v1/bed/1/figures",
+                        R"({"schema":1,"bed":"1","curve":[[1,10.123456],[2,11]]})", kT0));
+  const uint64_t seen = w.version();
+  ASSERT_TRUE(w.message("breathcam/v1/bed/1/figures",
+                        R"({"schema":1,"bed":"1","curve":[[3.0004,12],[4,13]]})", kT0));
+  json later = json::parse(w.snapshot(seen));
+  ASSERT_EQ(later["beds"].size(), 1u);
+  EXPECT_EQ(later["beds"][0]["curve"], json::parse("[[3.0,12],[4,13]]"));
+  EXPECT_FALSE(later["beds"][0]["curve_full"]);
+  EXPECT_EQ(later["curve_s"], 20);
+  const json all = json::parse(w.snapshot(0))["beds"][0];
+  EXPECT_TRUE(all["curve_full"]);
+  EXPECT_EQ(all["curve"], json::parse("[[1,10.12],[2,11],[3,12],[4,13]]"));
+  // The bed started over: the whole (new) curve, marked so.
+  const uint64_t before_restart = w.version();
+  ASSERT_TRUE(
+      w.message("breathcam/v1/bed/1/figures", R"({"schema":1,"bed":"1","curve":[[0.5,9]]})", kT0));
+  later = json::parse(w.snapshot(before_restart));
+  EXPECT_TRUE(later["beds"][0]["curve_full"]);
+  EXPECT_EQ(later["beds"][0]["curve"], json::parse("[[0.5,9]]"));
+  // A state message changes the bed but brings no point.
+  const uint64_t v = w.version();
+  ASSERT_TRUE(w.message("breathcam/v1/bed/1/state", state("1", true), kT0));
+  later = json::parse(w.snapshot(v));
+  EXPECT_EQ(later["beds"][0]["curve"], json::array());
+  EXPECT_FALSE(later["beds"][0]["curve_full"]);
+}
+
 // Whatever arrives on the ward's topics, nothing breaks: each bad message is
 // counted and changes nothing.
 TEST(WardState, MalformedMessagesAreCountedAndIgnored) {

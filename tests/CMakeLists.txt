@@ -79,7 +79,7 @@ breathcam_test(breath_tests
   LIBS breathcam::breath breathcam::sim)
 
 breathcam_test(report_tests
-  SOURCES report/report_test.cpp report/fhir_bundle_test.cpp report/edf_export_test.cpp
+  SOURCES report/report_test.cpp report/fhir_bundle_test.cpp report/fhir_folder_test.cpp report/edf_export_test.cpp
   LIBS breathcam::report nlohmann_json::nlohmann_json EDFlib::EDFlib)
 # The EDF+ export read by a second, independent reader: MNE-Python (Debian's
 # python3-mne, which lives in Debian's own interpreter, not in any other

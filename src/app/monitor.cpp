@@ -15,6 +15,7 @@
 #include "app/clinical_exports.h"
 #include "app/commands.h"
 #include "app/dashboard.h"
+#include "app/fhir_periods.h"
 #include "app/frame_input.h"
 #include "app/mqtt_flags.h"
 #include "app/network_flags.h"
@@ -57,6 +58,7 @@ struct MonitorArgs {
   double http_linger_s = 0;
   MqttFlags mqtt;  // --mqtt: the bed on the ward (docs/ward.md)
   std::string bed;
+  FhirPeriodFlags fhir;  // --fhir-dir: a FHIR bundle every period
   BreathMonitorOptions monitor;
   PipelineOptions pipeline;
 };
@@ -210,6 +212,10 @@ void run(const MonitorArgs& a) {
   catch_stop_signals();
   if (a.pipeline.method != "heightfield")
     throw Error("monitor: only --method heightfield runs live (poisson takes about 1 s a sample)");
+  // The FHIR folder is checked before any long work.
+  std::unique_ptr<FhirPeriods> fhir;
+  if (!a.fhir.dir.empty())
+    fhir = std::make_unique<FhirPeriods>(a.fhir, a.bed.empty() ? "breathcam" : a.bed);
   // The page comes up first, so a browser can wait through calibration and the ROI search.
   std::unique_ptr<Dashboard> dash;
   if (!a.http.empty()) {
@@ -286,6 +292,21 @@ void run(const MonitorArgs& a) {
     }
   };
   status("monitoring " + src.label);
+  // Each FHIR bundle as a line and an event; its period ended now when the
+  // frames come as they are captured (from agents, or replayed at recorded speed).
+  ReportContext fhir_context;
+  fhir_context.session = src.label;
+  fhir_context.method = a.pipeline.method;
+  const bool live = src.live != nullptr || a.realtime;
+  if (fhir)
+    std::printf("FHIR: a bundle every %g s of stream into %s, from number %lld%s\n", a.fhir.every_s,
+                fhir->dir().c_str(), fhir->next(),
+                live ? "" : " (not live: the bundles carry no effective time)");
+  auto fhir_written = [&](double t, const std::string& path) {
+    if (path.empty()) return;
+    std::printf("[%7.2f s] FHIR bundle %s\n", t, path.c_str());
+    log(json{{"type", "fhir"}, {"t_s", t}, {"file", path}});
+  };
   // The volume stage's warnings, and the source's (frames lost on the
   // network, an agent restarted, a recording cut short), as events.
   size_t source_warnings_seen = 0;
@@ -345,6 +366,10 @@ void run(const MonitorArgs& a) {
       if (dash) dash->sample(s);
       if (bed) bed->sample(s);
       handle(monitor.push(s));
+      if (fhir) {
+        fhir_context.cameras_used = stage.cameras_used();
+        fhir_written(s.t_s, fhir->sample(s.t_s, monitor, fhir_context, live));
+      }
     }
     if (samples.empty()) handle(monitor.tick(f->t_s));
     volume_warnings(f->t_s);
@@ -363,6 +388,10 @@ void run(const MonitorArgs& a) {
   }
   for (const auto& s : stage.finish()) handle(monitor.push(s));
   handle(monitor.finish());
+  if (fhir && !monitor.curve().empty()) {
+    fhir_context.cameras_used = stage.cameras_used();
+    fhir_written(monitor.curve().back().t_s, fhir->finish(monitor, fhir_context, live));
+  }
   if (bed) {
     bed->finish();
     const net::MqttCounts c = bed->counts();
@@ -529,6 +558,7 @@ void add_monitor_command(CLI::App& app) {
       "--bed", a->bed, "--mqtt: this bed's ID in the topics (letters, digits, . _ -)");
   mqtt->needs(bed);
   bed->needs(mqtt);
+  add_fhir_period_flags(cmd, a->fhir);
   add_pipeline_flags(cmd, a->pipeline);
   a->pipeline.progress = false;
   cmd->callback([a] { run(*a); });

@@ -172,12 +172,7 @@ void BreathMonitor::check_timers(double t, std::vector<MonitorEvent>& out) {
     raise("apnea", t, fmt("no breath for %.1f s (since t = %.1f s)", t - since, since), out);
 }
 
-void BreathMonitor::analyse(std::vector<MonitorEvent>& out, bool final) {
-  if (curve_.size() < 8) return;
-  const double now = curve_.back().t_s;
-  const auto first = at_or_after(curve_, now - o_.analysis_span_s);
-  const std::vector<VolumeSample> recent(first, curve_.cend());
-  if (recent.size() < 8) return;
+BreathOptions BreathMonitor::live_options() const {
   BreathOptions live = o_.breath;
   live.fit.enabled = false;
   // Not the drift test: a 30 s window's fitted background is loose (a pause
@@ -186,7 +181,22 @@ void BreathMonitor::analyse(std::vector<MonitorEvent>& out, bool final) {
   // while curves of drift alone were alarmed no more often (7 of 10, 6
   // without): docs/breath.md, "Drift alone".
   live.max_coloured_false_alarm = 1;
-  const BreathSummary r = analyse_breaths(recent, live);
+  return live;
+}
+
+BreathSummary BreathMonitor::analyse_recent(double span_s) const {
+  if (curve_.empty()) return analyse_breaths({}, live_options());
+  const auto first = at_or_after(curve_, curve_.back().t_s - span_s);
+  return analyse_breaths(std::vector<VolumeSample>(first, curve_.cend()), live_options());
+}
+
+void BreathMonitor::analyse(std::vector<MonitorEvent>& out, bool final) {
+  if (curve_.size() < 8) return;
+  const double now = curve_.back().t_s;
+  const auto first = at_or_after(curve_, now - o_.analysis_span_s);
+  const std::vector<VolumeSample> recent(first, curve_.cend());
+  if (recent.size() < 8) return;
+  const BreathSummary r = analyse_breaths(recent, live_options());
   std::vector<double> periods;
   for (size_t k = 1; k < r.breaths.size(); ++k)
     periods.push_back(r.breaths[k].t_peak_s - r.breaths[k - 1].t_peak_s);

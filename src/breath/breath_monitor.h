@@ -76,6 +76,10 @@ class BreathMonitor {
   /// `process` reports for the same samples.
   const std::vector<VolumeSample>& curve() const { return curve_; }
   BreathSummary summary() const;
+  /// The latest span_s of the curve analysed as the live windows are (no
+  /// whole-breath fit): a report of its own for that stretch, with its
+  /// quality, warnings and null figures (monitor --fhir-dir).
+  BreathSummary analyse_recent(double span_s) const;
   const RollingFigures& figures() const { return figures_; }
   /// Alarms active now.
   std::vector<std::string> active_alarms() const;
@@ -83,6 +87,7 @@ class BreathMonitor {
   const std::vector<BreathEvent>& breaths() const { return breaths_; }
 
  private:
+  BreathOptions live_options() const;
   void analyse(std::vector<MonitorEvent>& out, bool final);
   void check_timers(double t, std::vector<MonitorEvent>& out);
   void raise(const std::string& alarm, double t, const std::string& message,

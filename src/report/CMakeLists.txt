@@ -1,5 +1,5 @@
 find_package(OpenSSL REQUIRED)  # libssl-dev
-add_library(breathcam_report report_json.cpp volume_plot.cpp fhir_bundle.cpp name_uuid.cpp utc_time.cpp
+add_library(breathcam_report report_json.cpp volume_plot.cpp fhir_bundle.cpp fhir_folder.cpp name_uuid.cpp utc_time.cpp
             edf_export.cpp monitor_event_json.cpp)
 add_library(breathcam::report ALIAS breathcam_report)
 target_include_directories(breathcam_report PUBLIC ${PROJECT_SOURCE_DIR}/src)

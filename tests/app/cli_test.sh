@@ -281,8 +281,19 @@ grep -q '"type":"breath","t_s":[67]' "$dir/stop.jsonl" && echo "ok   monitor-bre
 check monitor-no-rig 1 "--rig RIG.json is required" -- "$bin" monitor "$dir/mon/exp10" -o "$dir/mon-x"
 check monitor-poisson 1 "only --method heightfield" -- "$bin" monitor "$dir/mon/exp10" --rig "$dir/mon/exp10/truth/rig.json" --method poisson
 # The simulator streaming an apnea (from t = 20 s): the alarm, timestamped, in the log.
-check monitor-sim-apnea 0 "ALARM apnea" -- "$bin" monitor sim:apnea --duration 28 --fps 15 --apnea-s 5 --roi $roi10 --events "$dir/apnea.jsonl"
+# With --fhir-dir (docs/fhir.md): a bundle at 10 and 20 s and one for the last 8 s; the
+# apnea period's respiratory rate absent, with its reason; numbered on after a restart.
+mkdir -p "$dir/fhir-mon" && echo '{}' > "$dir/fhir-mon/breathcam-000041.json"
+check monitor-sim-apnea 0 "ALARM apnea" -- "$bin" monitor sim:apnea --duration 28 --fps 15 --apnea-s 5 --roi $roi10 --events "$dir/apnea.jsonl" --fhir-dir "$dir/fhir-mon" --fhir-every 10 --fhir-patient Patient/7
 grep -q '"type":"alarm_raised","t_s":2[0-9.]*,"alarm":"apnea"' "$dir/apnea.jsonl" && echo "ok   monitor-apnea-event" || { echo "FAIL monitor-apnea-event"; grep alarm "$dir/apnea.jsonl" | head -3; fail=1; }
+[ "$(grep -c '"type":"fhir"' "$dir/apnea.jsonl")" = 3 ] && [ -s "$dir/fhir-mon/breathcam-000042.json" ] && [ -s "$dir/fhir-mon/breathcam-000044.json" ] && [ ! -e "$dir/fhir-mon/breathcam-000045.json" ] && echo "ok   monitor-fhir-periods" || { echo "FAIL monitor-fhir-periods"; ls "$dir/fhir-mon"; fail=1; }
+tr -d ' \n' < "$dir/fhir-mon/breathcam-000042.json" | grep -q '"code":"9279-1".*"valueQuantity":{"value":[0-9.]*,"unit":"breaths/minute"' && tr -d ' \n' < "$dir/fhir-mon/breathcam-000044.json" | grep -q '"code":"9279-1".*"dataAbsentReason"' && grep -q '"reference": "Patient/7"' "$dir/fhir-mon/breathcam-000043.json" && echo "ok   monitor-fhir-content" || { echo "FAIL monitor-fhir-content"; fail=1; }
+if [ -d "$fhir_dir/node_modules/ajv" ] && command -v node >/dev/null; then
+  check monitor-fhir-schema 0 "" -- node "$fhir_dir/validate.mjs" "$dir/fhir-mon/breathcam-000042.json" "$dir/fhir-mon/breathcam-000043.json" "$dir/fhir-mon/breathcam-000044.json"
+fi
+check monitor-fhir-every-short nonzero "fhir-every" -- "$bin" monitor sim:apnea --fhir-dir "$dir/fhir-mon" --fhir-every 5
+check monitor-fhir-every-alone nonzero "requires --fhir-dir" -- "$bin" monitor sim:apnea --fhir-every 60
+check monitor-fhir-dir-file 1 "cannot make the FHIR folder" -- "$bin" monitor sim:apnea --fhir-dir "$dir/fhir-mon/breathcam-000042.json"
 # monitor --mqtt (docs/ward.md; tests/ward/ runs it against a broker): bad input is refused
 # before anything starts.
 check monitor-mqtt-needs-bed nonzero "\-\-mqtt requires \-\-bed" -- "$bin" monitor sim:apnea --mqtt 127.0.0.1:1883

@@ -103,7 +103,15 @@ rm -r "$dir/sim/exp99"
 # monitor: the live pipeline on a recording gives exactly process's outputs.
 "$bin" simulate --preset paper-table1 --experiments 10 --duration 8 --fps 15 --out "$dir/mon" >/dev/null 2>&1
 roi10=0.06,-0.255,-0.02,0.36,-0.045,0.14
-"$bin" process "$dir/mon/exp10" --rig "$dir/mon/exp10/truth/rig.json" --roi $roi10 -o "$dir/mon-p" >/dev/null 2>&1
+"$bin" process "$dir/mon/exp10" --rig "$dir/mon/exp10/truth/rig.json" --roi $roi10 -o "$dir/mon-p" --fhir "$dir/mon-p.fhir.json" --edf "$dir/mon-p.edf" --start-utc 2026-12-22T08:00:00.25Z >/dev/null 2>&1
+# Its FHIR and EDF+ exports read back against its report.json and volume.csv (EDF+ through
+# MNE-Python where Debian's python3-mne is installed), and the bundle against the schema.
+if [ -x /usr/bin/python3 ]; then
+  check process-exports-read-back 0 "FHIR: 6 Observations" -- /usr/bin/python3 "$(dirname "$0")/exports_check.py" "$dir/mon-p.fhir.json" "$dir/mon-p.edf" "$dir/mon-p/volume.csv" "$dir/mon-p/report.json" 2026-12-22T08:00:00.25Z
+fi
+if [ -d "$fhir_dir/node_modules/ajv" ] && command -v node >/dev/null; then
+  check process-fhir-schema 0 "" -- node "$fhir_dir/validate.mjs" "$dir/mon-p.fhir.json"
+fi
 # analyse reads process's volume.csv back and finds the same breaths.
 "$bin" analyse "$dir/mon-p/volume.csv" -o "$dir/mon-a" >/dev/null 2>&1
 [ "$(grep -c '"t_peak_s"' "$dir/mon-a/report.json")" = "$(grep -c '"t_peak_s"' "$dir/mon-p/report.json")" ] && grep -q '"t_peak_s"' "$dir/mon-p/report.json" && echo "ok   analyse-same-breaths" || { echo "FAIL analyse-same-breaths"; fail=1; }

@@ -11,6 +11,9 @@ import os
 import subprocess
 import sys
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from edf_header import EdfHeader  # noqa: E402
+
 try:
     import mne
     import numpy as np
@@ -32,16 +35,8 @@ def check(ok, what):
 
 
 # The header's fixed-width ASCII fields (EDF spec), read directly.
-with open(edf, "rb") as f:
-    head = f.read(256)
-    ns = int(head[252:256])
-    sig = f.read(256 * ns)
-
-
-def field(offset, width, i):
-    start = ns * offset + i * width
-    return sig[start:start + width].decode("ascii").strip()
-
+header = EdfHeader(edf)
+head, ns, field = header.head, header.signals, header.field
 
 check(head[192:197] == b"EDF+C", f"reserved field {head[192:236]!r}")
 check(ns == 2, f"{ns} signals, want Volume and EDF Annotations")

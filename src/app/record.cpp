@@ -1,7 +1,9 @@
 // breathcam record: the frames that capture agents send (docs/network.md),
 // written as a spec §3 session as they arrive, valid on disk after every
 // frame (io/session_appender.h), and continued with --resume.
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 
@@ -85,12 +87,16 @@ void run(const RecordArgs& a) {
       a.resume ? SessionAppender::resume(a.out, names, intrinsics, wo)
                : SessionAppender::create(a.out, names, intrinsics, wo);
   std::vector<int64_t> before(names.size()), written(names.size(), 0), skipped(names.size(), 0);
+  // Resumed: each camera's time from the earlier run's last frame to this
+  // run's first (the frames sent then had no server), and this run's span.
+  std::vector<double> between(names.size(), 0), first_t(names.size(), 0), last_t(names.size(), 0);
   for (size_t c = 0; c < names.size(); ++c) {
     before[c] = writer->depth_frames(static_cast<int>(c));
-    if (before[c] > 0)
+    if (before[c] > 0) {
+      last_t[c] = *writer->last_depth_time(static_cast<int>(c));
       std::fprintf(stderr, "record: %s holds %lld frames up to t = %.3f s; continuing\n",
-                   names[c].c_str(), static_cast<long long>(before[c]),
-                   *writer->last_depth_time(static_cast<int>(c)));
+                   names[c].c_str(), static_cast<long long>(before[c]), last_t[c]);
+    }
   }
   size_t warned = 0;
   auto print_warnings = [&] {  // losses, restarts: as they happen
@@ -116,7 +122,20 @@ void run(const RecordArgs& a) {
         continue;
       }
       if (f->ir) writer->add_ir(f->camera, f->t_s, *f->ir);
-      ++written[f->camera];
+      const int c = f->camera;
+      if (written[c] == 0) {
+        first_t[c] = f->t_s;
+        if (before[c] > 0) {
+          // The session's last frame before this one was the earlier run's.
+          between[c] = f->t_s - last_t[c];
+          std::fprintf(stderr,
+                       "record: %s: %.2f s from the earlier run's last frame to this run's "
+                       "first: what the agent sent then reached no server\n",
+                       names[c].c_str(), between[c]);
+        }
+      }
+      last_t[c] = f->t_s;
+      ++written[c];
       print_warnings();
       const auto now = std::chrono::steady_clock::now();
       if (now - last_report > std::chrono::seconds(5)) {
@@ -138,15 +157,28 @@ void run(const RecordArgs& a) {
     for (size_t c = 0; c < names.size(); ++c)
       if (names[c] == s.camera) w = written[c];
     int64_t earlier = 0, skip = 0;
-    for (size_t c = 0; c < names.size(); ++c)
-      if (names[c] == s.camera) earlier = before[c], skip = skipped[c];
+    std::string gap;
+    for (size_t c = 0; c < names.size(); ++c) {
+      if (names[c] != s.camera) continue;
+      earlier = before[c], skip = skipped[c];
+      // The frames the gap between the runs held, at this run's own rate.
+      if (earlier > 0 && written[c] >= 2) {
+        const double interval = (last_t[c] - first_t[c]) / (written[c] - 1);
+        char buf[160];
+        std::snprintf(
+            buf, sizeof buf, "; %.2f s between the runs, about %lld frames that reached no server",
+            between[c],
+            std::max(0LL, static_cast<long long>(std::llround(between[c] / interval)) - 1));
+        gap = buf;
+      }
+    }
     std::printf(
-        "  %s: %lld frames written%s%s, %llu received, %llu lost, %d agent run%s%s\n",
+        "  %s: %lld frames written%s%s, %llu received, %llu lost, %d agent run%s%s%s\n",
         s.camera.c_str(), static_cast<long long>(w),
         earlier ? (" (after " + std::to_string(earlier) + " of an earlier run)").c_str() : "",
         skip ? (", " + std::to_string(skip) + " skipped (not after the last)").c_str() : "",
         static_cast<unsigned long long>(s.received), static_cast<unsigned long long>(s.lost),
-        s.runs, s.runs == 1 ? "" : "s",
+        s.runs, s.runs == 1 ? "" : "s", gap.c_str(),
         s.clock_estimates ? ("; clock " + net::clock_text(s)).c_str() : "");
   }
 }

@@ -186,6 +186,23 @@ check record-resume 0 "cam0: [0-9]* frames written (after $killed_frames of an e
 wait $pid_k $pid_l
 "$bin" process "$dir/net-kill" --rig "$dir/mon/exp10/truth/rig.json" --roi $roi10 -o "$dir/net-kill-p" >/dev/null 2>&1
 cmp -s "$dir/mon-p/volume.csv" "$dir/net-kill-p/volume.csv" && echo "ok   record-resumed-equals-session" || { echo "FAIL record-resumed-equals-session"; for c in cam0 cam1; do diff "$dir/mon/exp10/$c/depth.txt" "$dir/net-kill/$c/depth.txt" | head -4; done; fail=1; }
+# A server killed while its agents go on, and started again with --resume: the frames sent
+# in between reached no server, and it says how many (from the gap's length); with them,
+# every frame the agent sent is accounted for, to one frame.
+start_agent m "$dir/mon/exp10#cam0"
+start_agent n "$dir/mon/exp10#cam1"
+"$bin" record --subscribe tcp://127.0.0.1:$port_m --subscribe tcp://127.0.0.1:$port_n --idle-stop 2 -o "$dir/net-srv" > "$dir/net-srv.txt" 2>&1 &
+pid_r=$!
+for _ in $(seq 100); do n=$(grep -c png "$dir/net-srv/cam0/depth.txt" 2>/dev/null); [ "${n:-0}" -ge 15 ] && break; sleep 0.05; done
+kill -KILL $pid_r
+wait $pid_r 2>/dev/null
+sleep 1
+"$bin" record --subscribe tcp://127.0.0.1:$port_m --subscribe tcp://127.0.0.1:$port_n --idle-stop 2 --resume -o "$dir/net-srv" > "$dir/net-srv2.txt" 2>&1
+wait $pid_m $pid_n
+read -r w e b < <(sed -n 's/^  cam0: \([0-9]*\) frames written (after \([0-9]*\) of an earlier run), [0-9]* received, 0 lost, 1 agent run; [0-9.]* s between the runs, about \([0-9]*\) frames that reached no server.*/\1 \2 \3/p' "$dir/net-srv2.txt")
+sent=$(sed -n 's/^capture: cam0: \([0-9]*\) frames sent.*/\1/p' "$dir/agent-m.txt")
+d=$(( ${sent:-0} - ${w:-0} - ${e:-0} - ${b:-0} ))
+[ -n "$w" ] && [ "$b" -gt 0 ] && [ "${d#-}" -le 1 ] && echo "ok   record-server-restart ($e + $b + $w of $sent)" || { echo "FAIL record-server-restart: $e + $b + $w of $sent"; tail -4 "$dir/net-srv2.txt"; fail=1; }
 check record-in-use 1 "exists and is not an empty folder (continue it with --resume" -- "$bin" record --subscribe tcp://127.0.0.1:9 --wait 1 -o "$dir/net-kill"
 check record-resume-not-a-session 1 "cannot resume: not a session" -- "$bin" record --subscribe tcp://127.0.0.1:9 --wait 1 --resume -o "$dir/net-none2"
 # Security (docs/network.md): any address but loopback needs CURVE keys (breathcam keys); an

@@ -271,6 +271,11 @@ void run(const MonitorArgs& a) {
   mo.breath = a.pipeline.breath;  // the final summary as process makes it
   BreathMonitor monitor(mo);
   std::vector<double> latency_ms;
+  // From capture, where frames are on this computer's clock (capture agents,
+  // --clock server: net/network_source.h puts each frame at the steady
+  // clock's time it was captured): the sample's instant to when it is out.
+  const bool capture_clock = src.live != nullptr && a.clock == "server";
+  std::vector<double> capture_latency_ms;
   size_t warnings_seen = 0;
   const auto wall0 = Clock::now();
   std::optional<double> t0;
@@ -363,6 +368,9 @@ void run(const MonitorArgs& a) {
     for (const auto& s : samples) {
       latency_ms.push_back(
           std::chrono::duration<double, std::milli>(Clock::now() - arrived).count());
+      if (capture_clock)
+        capture_latency_ms.push_back(
+            1e3 * (std::chrono::duration<double>(Clock::now().time_since_epoch()).count() - s.t_s));
       if (dash) dash->sample(s);
       if (bed) bed->sample(s);
       handle(monitor.push(s));
@@ -432,6 +440,13 @@ void run(const MonitorArgs& a) {
       "p99 %.2f ms, max %.2f ms (goal ≤ 50 ms)\n",
       latency_ms.size(), percentile(latency_ms, 50), percentile(latency_ms, 95),
       percentile(latency_ms, 99), percentile(latency_ms, 100));
+  if (capture_clock)
+    std::printf(
+        "latency, capture → volume sample out, over %zu samples: median %.2f ms, p95 %.2f ms, "
+        "p99 %.2f ms, max %.2f ms\n",
+        capture_latency_ms.size(), percentile(capture_latency_ms, 50),
+        percentile(capture_latency_ms, 95), percentile(capture_latency_ms, 99),
+        percentile(capture_latency_ms, 100));
   std::printf("whole recording (as process reports it):\n");
   print_pipeline_summary(a.pipeline, res);
   json summary = {{"type", "summary"},
@@ -450,6 +465,11 @@ void run(const MonitorArgs& a) {
                     {"p95", percentile(latency_ms, 95)},
                     {"p99", percentile(latency_ms, 99)},
                     {"max", percentile(latency_ms, 100)}}}};
+  if (capture_clock)
+    summary["capture_latency_ms"] = {{"p50", percentile(capture_latency_ms, 50)},
+                                     {"p95", percentile(capture_latency_ms, 95)},
+                                     {"p99", percentile(capture_latency_ms, 99)},
+                                     {"max", percentile(capture_latency_ms, 100)}};
   if (src.live) {
     summary["network"] = json::array();
     for (const net::NetworkCameraCount& c : net::network_counts(*src.live))

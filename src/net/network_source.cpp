@@ -80,20 +80,24 @@ class NetworkSource : public FrameSource {
 
   std::optional<Frame> next() override {
     for (;;) {
-      // Give out the earliest queued frame once every camera has one queued
-      // (nothing earlier can still come), or once it has waited reorder_s.
+      // Give out the earliest queued frame once nothing earlier can still
+      // come: every other camera has a frame queued, or its next frame cannot
+      // be this early (3/4 of its usual interval after its last: a camera
+      // captures at its rate, and a lost frame only delays the next); or once
+      // it has waited reorder_s (a camera gone quiet).
       int best = -1;
-      bool all = true;
-      for (size_t c = 0; c < queues_.size(); ++c) {
-        if (queues_[c].empty()) {
-          all = false;
-          continue;
-        }
-        if (best < 0 || queues_[c].front().first.t_s < queues_[best].front().first.t_s)
+      for (size_t c = 0; c < queues_.size(); ++c)
+        if (!queues_[c].empty() &&
+            (best < 0 || queues_[c].front().first.t_s < queues_[best].front().first.t_s))
           best = static_cast<int>(c);
+      bool nothing_earlier = best >= 0;
+      for (size_t c = 0; c < queues_.size() && nothing_earlier; ++c) {
+        if (!queues_[c].empty()) continue;
+        const double usual = usual_interval(c);
+        nothing_earlier = usual > 0 && last_t_[c] + 0.75 * usual > queues_[best].front().first.t_s;
       }
-      if (best >= 0 &&
-          (all || ended_ || seconds_since(queues_[best].front().second) >= o_.reorder_s)) {
+      if (best >= 0 && (nothing_earlier || ended_ ||
+                        seconds_since(queues_[best].front().second) >= o_.reorder_s)) {
         Frame f = std::move(queues_[best].front().first);
         queues_[best].pop_front();
         if (f.t_s <= last_t_[best]) {
@@ -102,6 +106,11 @@ class NetworkSource : public FrameSource {
                                 ": frames at times already given out skipped (an agent "
                                 "restarted with an earlier clock?)");
           continue;
+        }
+        if (given_[best] > 0) {
+          std::deque<double>& d = intervals_[best];
+          d.push_back(f.t_s - last_t_[best]);
+          if (d.size() > 15) d.pop_front();
         }
         last_t_[best] = f.t_s;
         f.index = given_[best]++;
@@ -155,6 +164,13 @@ class NetworkSource : public FrameSource {
     return s;
   }
   bool stopped() const { return o_.stop && o_.stop(); }
+  // Camera c's usual frame interval (the median of its latest), s; 0 before it has three.
+  double usual_interval(size_t c) const {
+    if (intervals_[c].size() < 3) return 0;
+    std::vector<double> v(intervals_[c].begin(), intervals_[c].end());
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  }
 
   void take(std::optional<WireFrame> f) {
     for (std::string& e : sub_.take_events()) warnings_.push_back(std::move(e));
@@ -173,6 +189,7 @@ class NetworkSource : public FrameSource {
       queues_.emplace_back();
       given_.push_back(0);
       last_t_.push_back(-1e300);
+      intervals_.emplace_back();
     }
     const size_t c = it->second;
     // A restarted agent's clock starts again: its estimates so far are of
@@ -286,6 +303,7 @@ class NetworkSource : public FrameSource {
   std::vector<std::deque<std::pair<Frame, Clock::time_point>>> queues_;
   std::vector<int64_t> given_;
   std::vector<double> last_t_;
+  std::vector<std::deque<double>> intervals_;  // each camera's latest intervals given out, s
   std::vector<std::string> warnings_;
   std::optional<Clock::time_point> first_t_;
   Clock::time_point last_frame_;

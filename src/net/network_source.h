@@ -34,9 +34,13 @@ struct NetworkSourceOptions {
 /// Connects to every endpoint and waits for each camera's first frame, which
 /// names it and gives its intrinsics (cameras in name order).
 /// next() then blocks until a frame or the end of the stream. Frames come in
-/// capture-time order across cameras, each held up to reorder_s for frames
-/// of the other cameras that may still be on their way; Frame::index counts
-/// each camera's frames given out. Frames lost on the way, an agent that
+/// capture-time order across cameras: each is held until no other camera
+/// can still send an earlier one (that camera has a later one queued, or
+/// its last frame given out is less than 3/4 of its usual interval
+/// before), at most reorder_s. (A camera whose interval shrinks by more
+/// than a quarter at once may have a frame given out after a later one of
+/// another camera; each camera's own frames are always in order.)
+/// Frame::index counts each camera's frames given out. Frames lost on the way, an agent that
 /// restarted (and its frames at times already given out, skipped), and bad
 /// messages are in warnings(). Times are the agents' clocks, or with
 /// server_clock the server's; an agent that restarts has its clock measured

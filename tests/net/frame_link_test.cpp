@@ -212,6 +212,47 @@ TEST(NetworkSource, CamerasInNameOrderFramesInTimeOrderStaleTimesSkipped) {
   EXPECT_TRUE(skipped);
 }
 
+// A frame goes out as soon as no other camera can still send an earlier one:
+// cam1's frame at 4.5 s does not wait for cam0's next (5 s), which cannot be
+// earlier than 4 + 3/4 of cam0's 1 s interval. (reorder_s is a minute here:
+// only that rule can let it out.)
+TEST(NetworkSource, AFrameGoesOutOnceNoEarlierOneCanCome) {
+  FramePublisher pa("tcp://127.0.0.1:*"), pb("tcp://127.0.0.1:*");
+  std::atomic<bool> out_45{false}, sent_5{false};
+  std::thread agents([&] {
+    ASSERT_TRUE(pa.wait_for_subscriber(10));
+    ASSERT_TRUE(pb.wait_for_subscriber(10));
+    for (uint64_t k = 0; k < 5; ++k) {
+      WireFrame a = test_frame(k, false);
+      a.t_s = k;
+      pa.send(a);
+      WireFrame b = test_frame(k, false);
+      b.camera = "cam1";
+      b.t_s = k + 0.5;
+      pb.send(b);
+    }
+    for (int i = 0; i < 400 && !out_45; ++i)  // 4 s at most (the stream's idle end is later)
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    sent_5 = true;
+    WireFrame a = test_frame(5, false);
+    a.t_s = 5;
+    pa.send(a);
+  });
+  NetworkSourceOptions o;
+  o.reorder_s = 60;
+  o.idle_end_s = 5;
+  std::unique_ptr<FrameSource> src = open_network_source({pa.endpoint(), pb.endpoint()}, o);
+  std::vector<double> got;
+  bool before_5 = false;
+  while (std::optional<Frame> f = src->next()) {
+    got.push_back(f->t_s);
+    if (f->t_s == 4.5) before_5 = !sent_5, out_45 = true;
+  }
+  agents.join();
+  EXPECT_TRUE(before_5) << "cam1's 4.5 s frame waited for cam0's next";
+  EXPECT_EQ(got, (std::vector<double>{0, 0.5, 1, 1.5, 2, 2.5, 3, 3.5, 4, 4.5, 5}));
+}
+
 TEST(NetworkSource, ASlowConsumerIsNotIdle) {
   // A caller busy longer than idle_end_s between frames (a slow disk) gets
   // every frame: the frames waiting are not an idle stream.

@@ -227,6 +227,20 @@ check record-curve 0 "cam1: 120 frames written, 120 received, 0 lost, 1 agent ru
 wait $pid_s $pid_t
 grep -q "capture: --publish tcp://127.0.0.1:\*: a server at 127.0.0.1 let in ($dir/keys-a/authorized/server.key)" "$dir/agent-s.txt" && grep -q "cam0: 120 frames sent, 0 dropped (a subscriber's queue full); 0 connections refused" "$dir/agent-s.txt" && echo "ok   capture-curve-let-in" || { echo "FAIL capture-curve-let-in"; cat "$dir/agent-s.txt"; fail=1; }
 check process-curve 0 "RR  [34][0-9]\." -- "$bin" process "$dir/net-curve" --rig "$dir/mon/exp10/truth/rig.json" --roi $roi10 -o "$dir/net-curve-p"
+# monitor and calibrate through the same encrypted links: every frame, and a rig whose cameras agree.
+start_agent s2 "$dir/mon/exp10#cam0" --curve-keys "$dir/keys-a"
+start_agent t2 "$dir/mon/exp10#cam1" --curve-keys "$dir/keys-a1"
+start_agent c0 "$dir/sim/calib#cam0" --curve-keys "$dir/keys-a"
+start_agent c1 "$dir/sim/calib#cam1" --curve-keys "$dir/keys-a1"
+for p in $port_s2 $port_c0; do echo "tcp://127.0.0.1:$p $(cat "$dir/keys-a/cam0.key")" >> "$dir/keys-s/known_agents"; done
+for p in $port_t2 $port_c1; do echo "tcp://127.0.0.1:$p $(cat "$dir/keys-a1/cam1.key")" >> "$dir/keys-s/known_agents"; done
+"$bin" monitor --subscribe tcp://127.0.0.1:$port_s2 --subscribe tcp://127.0.0.1:$port_t2 --curve-keys "$dir/keys-s" --rig "$dir/mon/exp10/truth/rig.json" --roi $roi10 --events "$dir/net-curve-m.jsonl" > "$dir/net-curve-m.txt" 2>&1 &
+pid_m=$!
+check calibrate-curve 0 "cam0 ↔ cam1: agree" -- "$bin" calibrate --subscribe tcp://127.0.0.1:$port_c0 --subscribe tcp://127.0.0.1:$port_c1 --curve-keys "$dir/keys-s" --board "$dir/sim/board.json" --duration 3 -o "$dir/rig-curve.json"
+wait $pid_s2 $pid_t2 $pid_c0 $pid_c1
+sleep 1
+kill -INT $pid_m
+wait $pid_m && grep -q "cam0: 120 frames received, 0 lost on the way" "$dir/net-curve-m.txt" && grep -q "cam1: 120 frames received, 0 lost on the way" "$dir/net-curve-m.txt" && echo "ok   monitor-curve" || { echo "FAIL monitor-curve"; tail -5 "$dir/net-curve-m.txt"; fail=1; }
 # A server whose key the agent does not hold, and one without keys: no frame, and both sides say why.
 start_agent u "$dir/mon/exp10#cam0" --curve-keys "$dir/keys-a"
 printf 'tcp://127.0.0.1:%s %s\n' $port_u "$(cat "$dir/keys-a/cam0.key")" > "$dir/keys-x/known_agents"

@@ -435,18 +435,22 @@ void run(const MonitorArgs& a) {
                   c.camera.c_str(), static_cast<unsigned long long>(c.received),
                   static_cast<unsigned long long>(c.lost), c.runs, c.runs == 1 ? "" : "s",
                   c.clock_estimates ? ("; clock offset " + net::clock_text(c)).c_str() : "");
-  std::printf(
-      "latency, frame in → volume sample out, over %zu samples: median %.2f ms, p95 %.2f ms, "
-      "p99 %.2f ms, max %.2f ms (goal ≤ 50 ms)\n",
-      latency_ms.size(), percentile(latency_ms, 50), percentile(latency_ms, 95),
-      percentile(latency_ms, 99), percentile(latency_ms, 100));
-  if (capture_clock)
+  // A latency's line and its summary percentiles.
+  auto print_latency = [](const char* what, const std::vector<double>& ms, const char* goal) {
     std::printf(
-        "latency, capture → volume sample out, over %zu samples: median %.2f ms, p95 %.2f ms, "
-        "p99 %.2f ms, max %.2f ms\n",
-        capture_latency_ms.size(), percentile(capture_latency_ms, 50),
-        percentile(capture_latency_ms, 95), percentile(capture_latency_ms, 99),
-        percentile(capture_latency_ms, 100));
+        "latency, %s → volume sample out, over %zu samples: median %.2f ms, p95 %.2f ms, "
+        "p99 %.2f ms, max %.2f ms%s\n",
+        what, ms.size(), percentile(ms, 50), percentile(ms, 95), percentile(ms, 99),
+        percentile(ms, 100), goal);
+  };
+  auto latency_json = [](const std::vector<double>& ms) {
+    return json{{"p50", percentile(ms, 50)},
+                {"p95", percentile(ms, 95)},
+                {"p99", percentile(ms, 99)},
+                {"max", percentile(ms, 100)}};
+  };
+  print_latency("frame in", latency_ms, " (goal ≤ 50 ms)");
+  if (capture_clock) print_latency("capture", capture_latency_ms, "");
   std::printf("whole recording (as process reports it):\n");
   print_pipeline_summary(a.pipeline, res);
   json summary = {{"type", "summary"},
@@ -460,16 +464,8 @@ void run(const MonitorArgs& a) {
                   {"minute_volume_l_min", optional_json(res.breaths.minute_volume_l_min)},
                   {"rr_source", res.breaths.rr_source},
                   {"quality", res.breaths.quality},
-                  {"latency_ms",
-                   {{"p50", percentile(latency_ms, 50)},
-                    {"p95", percentile(latency_ms, 95)},
-                    {"p99", percentile(latency_ms, 99)},
-                    {"max", percentile(latency_ms, 100)}}}};
-  if (capture_clock)
-    summary["capture_latency_ms"] = {{"p50", percentile(capture_latency_ms, 50)},
-                                     {"p95", percentile(capture_latency_ms, 95)},
-                                     {"p99", percentile(capture_latency_ms, 99)},
-                                     {"max", percentile(capture_latency_ms, 100)}};
+                  {"latency_ms", latency_json(latency_ms)}};
+  if (capture_clock) summary["capture_latency_ms"] = latency_json(capture_latency_ms);
   if (src.live) {
     summary["network"] = json::array();
     for (const net::NetworkCameraCount& c : net::network_counts(*src.live))

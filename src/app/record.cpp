@@ -153,14 +153,11 @@ void run(const RecordArgs& a) {
   print_warnings();
   std::printf("wrote %s%s:\n", a.out.c_str(), stop_requested() ? " (stopped by signal)" : "");
   for (const net::NetworkCameraCount& s : net::network_counts(*source)) {
-    int64_t w = 0;
-    for (size_t c = 0; c < names.size(); ++c)
-      if (names[c] == s.camera) w = written[c];
-    int64_t earlier = 0, skip = 0;
+    int64_t w = 0, earlier = 0, skip = 0;
     std::string gap;
     for (size_t c = 0; c < names.size(); ++c) {
       if (names[c] != s.camera) continue;
-      earlier = before[c], skip = skipped[c];
+      w = written[c], earlier = before[c], skip = skipped[c];
       // The frames the gap between the runs held, at this run's own rate.
       if (earlier > 0 && written[c] >= 2) {
         const double interval = (last_t[c] - first_t[c]) / (written[c] - 1);

@@ -325,6 +325,41 @@ BreathSummary analyse_breaths(const std::vector<VolumeSample>& curve, const Brea
     swing.push_back(std::min(sd[e[k].i] - sd[e[k - 1].i], sd[e[k].i] - sd[e[k + 1].i]));
   }
 
+  // A movement that the spectrum gated out (a transient far beyond the
+  // breathing) hides the breaths under it, or makes one of them: what is
+  // found there is not counted, and no interval runs across it (eq. 4). It
+  // is a movement when it also reaches beyond the breaths' own swing (the
+  // median Vt of at least three breaths outside it): breathing that resumes
+  // after an apnoea stands out of a scale the apnoea made small, but not out
+  // of itself.
+  for (const Transient& m : r.spectral.transients) {
+    auto inside = [&](const BreathEvent& b) {
+      return b.t_peak_s >= m.start_s && b.t_peak_s <= m.end_s;
+    };
+    std::vector<double> outside_vt;
+    for (const BreathEvent& b : r.breaths)
+      if (!inside(b)) outside_vt.push_back(b.vt_ml);
+    if (outside_vt.size() < 3 || m.excursion <= median(outside_vt)) continue;
+    std::vector<BreathEvent> kept;
+    std::vector<double> kept_swing;
+    std::vector<BreathGuess> kept_guesses;
+    for (size_t k = 0; k < r.breaths.size(); ++k) {
+      if (inside(r.breaths[k])) continue;
+      kept.push_back(r.breaths[k]);
+      kept_swing.push_back(swing[k]);
+      kept_guesses.push_back(guesses[k]);
+    }
+    const size_t dropped = r.breaths.size() - kept.size();
+    r.artefacts_s.push_back(0.5 * (m.start_s + m.end_s));
+    r.warnings.push_back(fmt("movement at t = %.1f–%.1f s", m.start_s, m.end_s) +
+                         (dropped == 0
+                              ? std::string(": no breath interval counted across it")
+                              : fmt(": %.0f ", static_cast<double>(dropped)) +
+                                    (dropped == 1 ? "breath" : "breaths") + " in it not counted"));
+    r.breaths = std::move(kept);
+    swing = std::move(kept_swing);
+    guesses = std::move(kept_guesses);
+  }
   if (r.breaths.size() >= 3) {
     std::vector<double> vts;
     for (const auto& b : r.breaths) vts.push_back(b.vt_ml);

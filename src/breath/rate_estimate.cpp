@@ -74,8 +74,13 @@ RateEstimate estimate_rate(const std::vector<VolumeSample>& curve, const RateOpt
       int gated = 0;
       for (char g : gate) gated += g;
       if (gated == 0 || gated > max_share * n) return false;
-      for (int i = 0; i < n; ++i)
-        if (gate[i]) x[i] = 0;
+      for (int i = 0; i < n; ++i) {
+        if (!gate[i]) continue;
+        x[i] = 0;
+        if (i == 0 || !gate[i - 1]) r.transients.push_back({u.t(i), u.t(i), 0});
+        r.transients.back().end_s = u.t(i);
+        r.transients.back().excursion = std::max(r.transients.back().excursion, a[i]);
+      }
       r.transient_s = gated * u.dt;
       return true;
     };

@@ -37,6 +37,14 @@ struct RateOptions {
   double transient_max_share = 0.05;
 };
 
+/// A span of the curve gated out of the spectrum as a movement.
+struct Transient {
+  double start_s = 0, end_s = 0;  ///< its first and last instant, the curve's time
+  /// Its largest deviation from the detrended curve's mean (lightly smoothed),
+  /// in the curve's unit: how large the movement is against the breaths.
+  double excursion = 0;
+};
+
 struct RateEstimate {
   std::optional<double> rate_bpm;  ///< null: no significant periodicity in the band
   double peak_bpm = 0;             ///< the dominant peak, significant or not
@@ -62,7 +70,9 @@ struct RateEstimate {
   double background_alpha = 0, background_white = 0;
   bool searched = false;   ///< the curve was long and fine enough to search the band
   double transient_s = 0;  ///< seconds of the curve gated out as movement
-  std::string note;        ///< why there is no rate, or the sub-harmonic chosen
+  /// Where: each gated span (the movement and the second around it).
+  std::vector<Transient> transients;
+  std::string note;  ///< why there is no rate, or the sub-harmonic chosen
 };
 
 /// curve: ≥ 8 samples, t increasing (resampled at its median interval), at

@@ -155,6 +155,38 @@ TEST(BreathAnalysis, SlowDriftDoesNotChangeVt) {
   EXPECT_NEAR(*drift.rr_bpm, *flat.rr_bpm, 0.01);
 }
 
+// A movement (a raised cosine of 1.5 s and 4 Vt on a slow drift, as the
+// sweep's) over fast infant breaths: the spectrum gates it out, the analysis
+// names it, counts no breath inside it and no interval across it. (In the
+// sweep the movement sometimes merged with a breath into one under 3 × the
+// median Vt, and the interval twice the period around it gave 48.9 /min for
+// 50; these six placements the earlier code also got right, but unnamed.)
+TEST(BreathAnalysis, AMovementIsNamedAndItsBreathsNotCounted) {
+  const auto c = ventilator(10, 50, 0.5, 0.15, 0.37);
+  for (int m = 0; m < 6; ++m) {
+    const double centre = 25 + 0.53 * m, half = 0.75;  // the movement: centre ± half
+    std::vector<VolumeSample> v = sample(c, 60, 30, 1.0, 40 + m);
+    for (VolumeSample& x : v) {
+      x.volume_ml += 5 * std::sin(2 * M_PI * x.t_s / 30);
+      if (std::abs(x.t_s - centre) < half)
+        x.volume_ml += 40 * 0.5 * (1 + std::cos(M_PI * (x.t_s - centre) / half));
+    }
+    const BreathSummary s = analyse_breaths(v);
+    ASSERT_TRUE(s.rr_bpm) << "movement at " << centre;
+    EXPECT_NEAR(*s.rr_bpm, 50, 0.2) << "movement at " << centre;
+    ASSERT_EQ(s.spectral.transients.size(), 1u) << "movement at " << centre;
+    const Transient& g = s.spectral.transients[0];
+    EXPECT_LE(g.start_s, centre - half + 0.1);
+    EXPECT_GE(g.end_s, centre + half - 0.1);
+    for (const BreathEvent& b : s.breaths)  // (the gated span pads the movement by 1 s)
+      EXPECT_FALSE(std::abs(b.t_peak_s - centre) < half)
+          << "a breath counted at " << b.t_peak_s << " s";
+    int named = 0;
+    for (const std::string& w : s.warnings) named += w.rfind("movement at t = ", 0) == 0;
+    EXPECT_EQ(named, 1) << "movement at " << centre;
+  }
+}
+
 TEST(BreathAnalysis, SpontaneousBreathingWithAPause) {
   sim::SpontaneousSettings sp;
   sp.apneas = {{20, 12}};

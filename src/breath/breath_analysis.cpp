@@ -217,12 +217,19 @@ BreathSummary analyse_breaths(const std::vector<VolumeSample>& curve, const Brea
     ext[k].i = best;
   }
   // A last trough on a curve still falling at the recording's end is not the
-  // end of that breath: the expiration goes on past the last sample.
+  // end of that breath: the expiration goes on past the last sample. Unless
+  // the next breath has begun after it (the curve rose by half the breath
+  // since): then it ended there, though the next peak, too near the end to
+  // be confirmed, is no extremum.
+  bool rise_after_last_trough = false;
   if (ext.size() >= 2 && !ext.back().peak) {
     const int n_s = static_cast<int>(s.size()), c = ext.back().i, p = ext[ext.size() - 2].i;
     const int L = std::max(5, 4 * hs);
     const double still = std::max(0.05 * (s[p] - s[c]), 3 * smoothed_sigma);
-    if (n_s - 1 - c < L || s[n_s - 1 - L] - s[n_s - 1] > still) ext.pop_back();
+    const double rise = *std::max_element(s.begin() + c, s.end()) - s[c];
+    rise_after_last_trough = rise > std::max(0.5 * (s[p] - s[c]), still);
+    if (!rise_after_last_trough && (n_s - 1 - c < L || s[n_s - 1 - L] - s[n_s - 1] > still))
+      ext.pop_back();
   }
 
   // Refinement window: a share of the median period, at least 2 samples.
@@ -269,7 +276,15 @@ BreathSummary analyse_breaths(const std::vector<VolumeSample>& curve, const Brea
     // given share of the way to that neighbour's level.
     auto walk = [&](int step, double share, int fallback) {
       const size_t nb = step > 0 ? k + 1 : k - 1;
-      if (step < 0 ? k == 0 : k + 1 >= ext.size()) return fallback;
+      if (step < 0 ? k == 0 : k + 1 >= ext.size()) {
+        // The last trough before an unconfirmed rise: towards the level of
+        // the peak before it, as far as the curve goes.
+        if (!(step > 0 && !pk && rise_after_last_trough && k > 0)) return fallback;
+        const double level = here + share * (s[ext[k - 1].i] - here);
+        int i = c;
+        while (i + 1 < n_u && s[i + 1] < level) ++i;
+        return std::min(i + 1, n_u - 1);
+      }
       const int j = ext[nb].i;
       const double level = here + share * (s[j] - here);
       int i = c;

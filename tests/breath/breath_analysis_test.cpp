@@ -187,6 +187,31 @@ TEST(BreathAnalysis, AMovementIsNamedAndItsBreathsNotCounted) {
   }
 }
 
+// A recording that ends shortly after a peak: the rise to that peak, too
+// near the end to be confirmed as an extremum, shows that the breath before
+// it ended at its trough. That breath counts (the earlier code dropped it as
+// "still falling at the end", which the fall after the unconfirmed peak is,
+// when the last peak lay 0.25–0.30 s before the last sample), and with it the
+// breaths cover the curve, so the rhythm confirms them (quality 1, not 0.5:
+// the demo's exp04 at 30 fps had quality 0.50 from this alone).
+TEST(BreathAnalysis, ABreathEndedByARiseAtTheRecordingsEndCounts) {
+  for (double d : {0.15, 0.25, 0.3, 0.4}) {  // the last peak, seconds before the last sample
+    const double last_peak = 59.98 - d, phase = std::fmod(0.9 - last_peak + 300, 3.0);
+    const auto c = ventilator(350, 20, 0.9, 0.4, phase);
+    const Truth t = truth(c, 0.013, 60.0);
+    double last_end = 0;
+    for (const auto& b : c.breaths())
+      if (b.t_end_s() <= 60) last_end = b.t_end_s();
+    for (double noise : {0.0, 2.4}) {
+      const BreathSummary s = analyse_breaths(sample(c, 60, 30, noise, 3));
+      ASSERT_EQ(s.breaths.size(), t.n) << "last peak " << d << " s before the end, noise " << noise;
+      EXPECT_NEAR(s.breaths.back().t_end_s, last_end, 0.03) << d << " s, noise " << noise;
+      EXPECT_NEAR(s.breaths.back().vt_ml, 350, 3) << d << " s, noise " << noise;
+      EXPECT_GT(s.quality, 0.9) << d << " s, noise " << noise;
+    }
+  }
+}
+
 TEST(BreathAnalysis, SpontaneousBreathingWithAPause) {
   sim::SpontaneousSettings sp;
   sp.apneas = {{20, 12}};

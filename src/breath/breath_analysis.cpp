@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <limits>
 
 #include "breath/detail/detection.h"
@@ -340,6 +341,25 @@ BreathSummary analyse_breaths(const std::vector<VolumeSample>& curve, const Brea
     swing.push_back(std::min(sd[e[k].i] - sd[e[k - 1].i], sd[e[k].i] - sd[e[k + 1].i]));
   }
 
+  // Breaths left out (a movement, a motion artefact) leave their detection
+  // swing and their fit's guess with them; `drop(k)` says which. Returns how
+  // many went.
+  auto drop_breaths = [&](const std::function<bool(size_t)>& drop) {
+    std::vector<BreathEvent> kept;
+    std::vector<double> kept_swing;
+    std::vector<BreathGuess> kept_guesses;
+    for (size_t k = 0; k < r.breaths.size(); ++k) {
+      if (drop(k)) continue;
+      kept.push_back(r.breaths[k]);
+      kept_swing.push_back(swing[k]);
+      kept_guesses.push_back(guesses[k]);
+    }
+    const size_t dropped = r.breaths.size() - kept.size();
+    r.breaths = std::move(kept);
+    swing = std::move(kept_swing);
+    guesses = std::move(kept_guesses);
+    return dropped;
+  };
   // A movement that the spectrum gated out (a transient far beyond the
   // breathing) hides the breaths under it, or makes one of them: what is
   // found there is not counted, and no interval runs across it (eq. 4). It
@@ -355,49 +375,27 @@ BreathSummary analyse_breaths(const std::vector<VolumeSample>& curve, const Brea
     for (const BreathEvent& b : r.breaths)
       if (!inside(b)) outside_vt.push_back(b.vt_ml);
     if (outside_vt.size() < 3 || m.excursion <= median(outside_vt)) continue;
-    std::vector<BreathEvent> kept;
-    std::vector<double> kept_swing;
-    std::vector<BreathGuess> kept_guesses;
-    for (size_t k = 0; k < r.breaths.size(); ++k) {
-      if (inside(r.breaths[k])) continue;
-      kept.push_back(r.breaths[k]);
-      kept_swing.push_back(swing[k]);
-      kept_guesses.push_back(guesses[k]);
-    }
-    const size_t dropped = r.breaths.size() - kept.size();
+    const size_t dropped = drop_breaths([&](size_t k) { return inside(r.breaths[k]); });
     r.artefacts_s.push_back(0.5 * (m.start_s + m.end_s));
     r.warnings.push_back(fmt("movement at t = %.1f–%.1f s", m.start_s, m.end_s) +
                          (dropped == 0
                               ? std::string(": no breath interval counted across it")
                               : fmt(": %.0f ", static_cast<double>(dropped)) +
                                     (dropped == 1 ? "breath" : "breaths") + " in it not counted"));
-    r.breaths = std::move(kept);
-    swing = std::move(kept_swing);
-    guesses = std::move(kept_guesses);
   }
   if (r.breaths.size() >= 3) {
     std::vector<double> vts;
     for (const auto& b : r.breaths) vts.push_back(b.vt_ml);
     const double limit = o.max_vt_factor * median(vts);
-    std::vector<BreathEvent> kept;
-    std::vector<double> kept_swing;
-    std::vector<BreathGuess> kept_guesses;
-    for (size_t k = 0; k < r.breaths.size(); ++k) {
+    drop_breaths([&](size_t k) {
       const BreathEvent& b = r.breaths[k];
-      if (b.vt_ml <= limit) {
-        kept.push_back(b);
-        kept_swing.push_back(swing[k]);
-        kept_guesses.push_back(guesses[k]);
-        continue;
-      }
+      if (b.vt_ml <= limit) return false;
       r.artefacts_s.push_back(b.t_peak_s);
       r.warnings.push_back(fmt("motion artefact at t = %.1f s not counted as a breath: %.0f mL",
                                b.t_peak_s, b.vt_ml) +
                            fmt(" against a median of %.1f mL", limit / o.max_vt_factor));
-    }
-    r.breaths = std::move(kept);
-    swing = std::move(kept_swing);
-    guesses = std::move(kept_guesses);
+      return true;
+    });
   }
   // Every sample of a breath informs its figures: the whole-breath fit
   // replaces the local extremum fits where it succeeds.

@@ -147,5 +147,5 @@ else()
 endif()
 
 breathcam_test(app_tests
-  SOURCES app/dashboard_test.cpp
-  LIBS breathcam::dashboard PkgConfig::HTTPLIB)
+  SOURCES app/dashboard_test.cpp app/serial_worker_test.cpp
+  LIBS breathcam::dashboard PkgConfig::HTTPLIB Threads::Threads)

@@ -20,6 +20,7 @@
 #include "app/mqtt_flags.h"
 #include "app/network_flags.h"
 #include "app/pipeline.h"
+#include "app/serial_worker.h"
 #include "app/sim_source.h"
 #include "app/stop_signal.h"
 #include "breath/breath_monitor.h"
@@ -276,6 +277,10 @@ void run(const MonitorArgs& a) {
   // clock's time it was captured): the sample's instant to when it is out.
   const bool capture_clock = src.live != nullptr && a.clock == "server";
   std::vector<double> capture_latency_ms;
+  // …and after the first second of samples: the start (agents joining one by
+  // one, their clocks measured, the frames queued meanwhile) left out.
+  std::vector<double> capture_steady_ms;
+  std::optional<double> first_sample_t;
   size_t warnings_seen = 0;
   const auto wall0 = Clock::now();
   std::optional<double> t0;
@@ -323,12 +328,18 @@ void run(const MonitorArgs& a) {
     e.figures = monitor.figures();
     handle({e});
   };
-  auto volume_warnings = [&](double t) {
-    auto forward = [&](const std::vector<std::string>& w, size_t& seen) {
-      for (; seen < w.size(); ++seen) warn(t, w[seen]);
+  // (Taken from the stage and the source on the frames' thread; warned of on the worker's.)
+  auto new_volume_warnings = [&] {
+    std::vector<std::string> out;
+    auto take = [&](const std::vector<std::string>& w, size_t& seen) {
+      for (; seen < w.size(); ++seen) out.push_back(w[seen]);
     };
-    forward(stage.warnings(), warnings_seen);
-    forward(source->warnings(), source_warnings_seen);
+    take(stage.warnings(), warnings_seen);
+    take(source->warnings(), source_warnings_seen);
+    return out;
+  };
+  auto volume_warnings = [&](double t, const std::vector<std::string>& taken) {
+    for (const std::string& w : taken) warn(t, w);
     // The broker connection lost and back, as warnings (the monitor goes on).
     if (bed)
       for (const std::string& w : bed->take_events()) warn(t, w);
@@ -336,9 +347,8 @@ void run(const MonitorArgs& a) {
   // The agents' links as events: a camera's line when it is first seen, when
   // it loses frames or its agent restarts, and at each new clock estimate.
   std::map<std::string, net::NetworkCameraCount> network_logged;
-  auto network_events = [&](double t) {
-    if (!src.live) return;
-    for (const net::NetworkCameraCount& c : net::network_counts(*src.live)) {
+  auto network_events = [&](double t, const std::vector<net::NetworkCameraCount>& counts) {
+    for (const net::NetworkCameraCount& c : counts) {
       const auto it = network_logged.find(c.camera);
       if (it != network_logged.end() && it->second.lost == c.lost && it->second.runs == c.runs &&
           it->second.clock_estimates == c.clock_estimates &&
@@ -353,7 +363,12 @@ void run(const MonitorArgs& a) {
     }
   };
   int64_t frames = 0;
-  std::vector<std::string> cameras_stopped;
+  std::vector<std::string> cameras_stopped;  // (the worker's)
+  // The breath analysis and all that follows a sample (events, the ward,
+  // FHIR) run in order on a thread of their own, so that a window's analysis
+  // (about 10 ms every 0.25 s of stream) never holds up the next frames'
+  // volume. What they need of the stage and the source is taken here.
+  SerialWorker after_volume;
   // Ctrl-C (or SIGTERM) ends the stream: everything so far is summarised and written.
   while (!stop_requested()) {
     std::optional<Frame> f = source->next();
@@ -363,37 +378,52 @@ void run(const MonitorArgs& a) {
       std::this_thread::sleep_until(wall0 + std::chrono::duration_cast<Clock::duration>(
                                                 std::chrono::duration<double>(f->t_s - *t0)));
     const auto arrived = Clock::now();
-    const auto samples = stage.push(*f);
+    std::vector<VolumeSample> samples = stage.push(*f);
     ++frames;
+    const auto out = Clock::now();
     for (const auto& s : samples) {
-      latency_ms.push_back(
-          std::chrono::duration<double, std::milli>(Clock::now() - arrived).count());
-      if (capture_clock)
+      latency_ms.push_back(std::chrono::duration<double, std::milli>(out - arrived).count());
+      if (capture_clock) {
         capture_latency_ms.push_back(
-            1e3 * (std::chrono::duration<double>(Clock::now().time_since_epoch()).count() - s.t_s));
-      if (dash) dash->sample(s);
-      if (bed) bed->sample(s);
-      handle(monitor.push(s));
-      if (fhir) {
-        fhir_context.cameras_used = stage.cameras_used();
-        fhir_written(s.t_s, fhir->sample(s.t_s, monitor, fhir_context, live));
+            1e3 * (std::chrono::duration<double>(out.time_since_epoch()).count() - s.t_s));
+        if (!first_sample_t) first_sample_t = s.t_s;
+        if (s.t_s > *first_sample_t + 1) capture_steady_ms.push_back(capture_latency_ms.back());
       }
+      if (dash) dash->sample(s);
     }
-    if (samples.empty()) handle(monitor.tick(f->t_s));
-    volume_warnings(f->t_s);
-    network_events(f->t_s);
-    // A camera left out is an alarm while the others carry the monitoring.
-    const auto stopped = stage.cameras_stopped();
-    if (stopped != cameras_stopped) {
-      std::string names;
-      for (const auto& n : stopped) names += (names.empty() ? "" : ", ") + n;
-      handle(monitor.set_alarm("camera_lost", !stopped.empty(), f->t_s,
-                               stopped.empty() ? "every camera is sending again"
-                                               : names + " stopped sending frames; monitoring "
-                                                         "goes on with the others"));
-      cameras_stopped = stopped;
-    }
+    std::vector<std::string> warnings = new_volume_warnings();
+    std::vector<net::NetworkCameraCount> counts;
+    if (src.live) counts = net::network_counts(*src.live);
+    std::vector<std::string> stopped = stage.cameras_stopped();
+    std::vector<std::string> used;
+    if (fhir && !samples.empty()) used = stage.cameras_used();
+    after_volume.post([&, t = f->t_s, samples = std::move(samples), warnings = std::move(warnings),
+                       counts = std::move(counts), stopped = std::move(stopped),
+                       used = std::move(used)] {
+      for (const auto& s : samples) {
+        if (bed) bed->sample(s);
+        handle(monitor.push(s));
+        if (fhir) {
+          fhir_context.cameras_used = used;
+          fhir_written(s.t_s, fhir->sample(s.t_s, monitor, fhir_context, live));
+        }
+      }
+      if (samples.empty()) handle(monitor.tick(t));
+      volume_warnings(t, warnings);
+      network_events(t, counts);
+      // A camera left out is an alarm while the others carry the monitoring.
+      if (stopped != cameras_stopped) {
+        std::string names;
+        for (const auto& n : stopped) names += (names.empty() ? "" : ", ") + n;
+        handle(monitor.set_alarm("camera_lost", !stopped.empty(), t,
+                                 stopped.empty() ? "every camera is sending again"
+                                                 : names + " stopped sending frames; monitoring "
+                                                           "goes on with the others"));
+        cameras_stopped = stopped;
+      }
+    });
   }
+  after_volume.drain();
   for (const auto& s : stage.finish()) handle(monitor.push(s));
   handle(monitor.finish());
   if (fhir && !monitor.curve().empty()) {
@@ -452,7 +482,11 @@ void run(const MonitorArgs& a) {
                 {"max", percentile(ms, 100)}};
   };
   print_latency("frame in", latency_ms, " (goal ≤ 50 ms)");
-  if (capture_clock) print_latency("capture", capture_latency_ms, "");
+  if (capture_clock) {
+    print_latency("capture", capture_latency_ms, "");
+    if (!capture_steady_ms.empty())
+      print_latency("capture (after the first second)", capture_steady_ms, "");
+  }
   std::printf("whole recording (as process reports it):\n");
   print_pipeline_summary(a.pipeline, res);
   json summary = {{"type", "summary"},

@@ -3,8 +3,7 @@
 // lets `monitor` hand each volume sample's breath analysis, events and
 // exports on, so that the next frames' volume is not held up behind them
 // (the analysis of a 30 s window takes about 10 ms every 0.25 s of stream).
-// A job's exception stops the worker; post() and drain() rethrow it.
-#include <algorithm>
+// A job's exception stops the worker; post() and drain() rethrow it from then on.
 #include <condition_variable>
 #include <deque>
 #include <exception>
@@ -36,9 +35,8 @@ class SerialWorker {
   void post(std::function<void()> job) {
     {
       std::lock_guard<std::mutex> lock(m_);
-      rethrow_locked();
+      if (failure_) std::rethrow_exception(failure_);
       jobs_.push_back(std::move(job));
-      max_queued_ = std::max(max_queued_, jobs_.size());
     }
     cv_.notify_all();
   }
@@ -46,32 +44,15 @@ class SerialWorker {
   void drain() {
     std::unique_lock<std::mutex> lock(m_);
     idle_.wait(lock, [this] { return (jobs_.empty() && !running_) || failure_; });
-    rethrow_locked();
-  }
-  /// The most jobs that were ever waiting at once.
-  size_t max_queued() const {
-    std::lock_guard<std::mutex> lock(m_);
-    return max_queued_;
+    if (failure_) std::rethrow_exception(failure_);
   }
 
  private:
-  void rethrow_locked() {
-    if (!failure_) return;
-    std::exception_ptr e = failure_;
-    failure_ = nullptr;
-    failed_ = true;
-    std::rethrow_exception(e);
-  }
   void loop() {
     std::unique_lock<std::mutex> lock(m_);
     for (;;) {
       cv_.wait(lock, [this] { return stopping_ || !jobs_.empty(); });
       if (stopping_) return;
-      if (failed_ || failure_) {  // a job failed: the rest is not run
-        jobs_.clear();
-        idle_.notify_all();
-        continue;
-      }
       std::function<void()> job = std::move(jobs_.front());
       jobs_.pop_front();
       running_ = true;
@@ -92,11 +73,10 @@ class SerialWorker {
     }
   }
 
-  mutable std::mutex m_;
+  std::mutex m_;
   std::condition_variable cv_, idle_;
   std::deque<std::function<void()>> jobs_;
-  size_t max_queued_ = 0;
-  bool running_ = false, stopping_ = false, failed_ = false;
+  bool running_ = false, stopping_ = false;
   std::exception_ptr failure_;
   std::thread thread_;  // last: started once the rest is initialised
 };

@@ -52,7 +52,9 @@ TEST(SerialWorker, AFailedJobStopsTheRestAndIsRethrown) {
   } catch (const std::runtime_error& e) {
     EXPECT_STREQ(e.what(), "events.jsonl: disk full");
   }
-  EXPECT_EQ(ran, 1);  // the running job finished, the queued ones were dropped
+  EXPECT_EQ(ran, 1);  // the job before the failure ran, the one after it did not
+  EXPECT_THROW(w.post([&] { ++ran; }), std::runtime_error);  // still failed
+  EXPECT_EQ(ran, 1);
 }
 
 // (What a monitor that stops on an error does: the frames' thread throws, and

@@ -27,8 +27,10 @@ Eigen::Vector3d unproject(const Intrinsics& in, double u, double v) {
   double x = xd, y = yd;
   for (int it = 0; it < 20; ++it) {
     const Eigen::Vector2d d = distort(k, x, y);
-    x -= d.x() - xd;
-    y -= d.y() - yd;
+    const double ex = d.x() - xd, ey = d.y() - yd;
+    x -= ex;
+    y -= ey;
+    if (std::abs(ex) + std::abs(ey) < 1e-13) break;  // converged (about 10⁻¹⁰ px)
   }
   return {x, y, 1.0};
 }

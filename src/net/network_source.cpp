@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <deque>
+#include <future>
 #include <map>
 #include <set>
 
@@ -82,9 +84,9 @@ class NetworkSource : public FrameSource {
     for (;;) {
       // Give out the earliest queued frame once nothing earlier can still
       // come: every other camera has a frame queued, or its next frame cannot
-      // be this early (3/4 of its usual interval after its last: a camera
-      // captures at its rate, and a lost frame only delays the next); or once
-      // it has waited reorder_s (a camera gone quiet).
+      // be this early (earliest_next: a camera captures at its rate, and a
+      // lost frame only delays the next); or once it has waited reorder_s (a
+      // camera gone quiet).
       int best = -1;
       for (size_t c = 0; c < queues_.size(); ++c)
         if (!queues_[c].empty() &&
@@ -93,8 +95,7 @@ class NetworkSource : public FrameSource {
       bool nothing_earlier = best >= 0;
       for (size_t c = 0; c < queues_.size() && nothing_earlier; ++c) {
         if (!queues_[c].empty()) continue;
-        const double usual = usual_interval(c);
-        nothing_earlier = usual > 0 && last_t_[c] + 0.75 * usual > queues_[best].front().first.t_s;
+        nothing_earlier = earliest_next(c) > queues_[best].front().first.t_s;
       }
       if (best >= 0 && (nothing_earlier || ended_ ||
                         seconds_since(queues_[best].front().second) >= o_.reorder_s)) {
@@ -164,12 +165,21 @@ class NetworkSource : public FrameSource {
     return s;
   }
   bool stopped() const { return o_.stop && o_.stop(); }
-  // Camera c's usual frame interval (the median of its latest), s; 0 before it has three.
-  double usual_interval(size_t c) const {
-    if (intervals_[c].size() < 3) return 0;
+  // The earliest camera c's next frame can be captured, s on the frames'
+  // clock: its usual interval (the median of its latest) after its last,
+  // less 3 σ of the intervals' scatter (1.4826 × their median absolute
+  // deviation: a lost frame's double interval does not count), at least 1 ms
+  // and at most a quarter of the interval. −∞ before it has three intervals.
+  double earliest_next(size_t c) const {
+    if (intervals_[c].size() < 3) return -1e300;
     std::vector<double> v(intervals_[c].begin(), intervals_[c].end());
-    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-    return v[v.size() / 2];
+    const size_t mid = v.size() / 2;
+    std::nth_element(v.begin(), v.begin() + mid, v.end());
+    const double usual = v[mid];
+    for (double& x : v) x = std::abs(x - usual);
+    std::nth_element(v.begin(), v.begin() + mid, v.end());
+    const double margin = std::clamp(3 * 1.4826 * v[mid], 0.001, 0.25 * usual);
+    return last_t_[c] + usual - margin;
   }
 
   void take(std::optional<WireFrame> f) {
@@ -217,15 +227,31 @@ class NetworkSource : public FrameSource {
     return std::chrono::duration<double>(Clock::now().time_since_epoch()).count();
   }
 
-  // Asks every agent's clock; keeps the last 12 estimates of each camera.
+  // Asks every agent's clock, all at once (one thread each: the frames wait
+  // for the slowest agent, not for their sum); keeps the last 12 estimates
+  // of each camera.
   void measure_clocks(int exchanges, double timeout_s) {
-    for (const std::string& e : endpoints_) measure_clock(e, exchanges, timeout_s);
+    std::vector<std::optional<CurveClient>> curves(endpoints_.size());
+    std::vector<std::future<std::optional<ClockOffset>>> asked;
+    for (size_t k = 0; k < endpoints_.size(); ++k) {
+      if (o_.curve) curves[k] = client_for(*o_.curve, endpoints_[k]);
+      asked.push_back(std::async(std::launch::async, [&, k] {
+        return measure_clock_offset(clock_endpoint(endpoints_[k]), exchanges, timeout_s, server_now,
+                                    curves[k] ? &*curves[k] : nullptr);
+      }));
+    }
+    std::vector<std::optional<ClockOffset>> answers;
+    // (Should one throw, the other futures still join their threads as they go.)
+    for (auto& a : asked) answers.push_back(a.get());
+    for (size_t k = 0; k < endpoints_.size(); ++k) record_clock(endpoints_[k], answers[k]);
   }
   void measure_clock(const std::string& e, int exchanges, double timeout_s) {
     std::optional<CurveClient> curve;
     if (o_.curve) curve = client_for(*o_.curve, e);
-    const std::optional<ClockOffset> o = measure_clock_offset(
-        clock_endpoint(e), exchanges, timeout_s, server_now, curve ? &*curve : nullptr);
+    record_clock(e, measure_clock_offset(clock_endpoint(e), exchanges, timeout_s, server_now,
+                                         curve ? &*curve : nullptr));
+  }
+  void record_clock(const std::string& e, const std::optional<ClockOffset>& o) {
     if (!o || reclock_.count(o->camera)) return;  // a restarted agent's: measure_again's
     endpoint_of_[o->camera] = e;
     std::vector<ClockOffset>& v = clocks_[o->camera];

@@ -36,10 +36,12 @@ struct NetworkSourceOptions {
 /// next() then blocks until a frame or the end of the stream. Frames come in
 /// capture-time order across cameras: each is held until no other camera
 /// can still send an earlier one (that camera has a later one queued, or
-/// its last frame given out is less than 3/4 of its usual interval
-/// before), at most reorder_s. (A camera whose interval shrinks by more
-/// than a quarter at once may have a frame given out after a later one of
-/// another camera; each camera's own frames are always in order.)
+/// its next cannot be captured that early: its usual interval after its
+/// last, less 3 σ of its intervals' scatter, 1 ms to a quarter of the
+/// interval), at most reorder_s. (A camera whose interval shrinks by more
+/// than that at once may have a frame given out after a later one of
+/// another camera; each camera's own frames are always in order, and the
+/// volume stage needs no more.)
 /// Frame::index counts each camera's frames given out. Frames lost on the way, an agent that
 /// restarted (and its frames at times already given out, skipped), and bad
 /// messages are in warnings(). Times are the agents' clocks, or with

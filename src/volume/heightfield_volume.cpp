@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <future>
 #include <limits>
 
 #include "io/error.h"
@@ -99,15 +100,24 @@ HeightfieldVolume::HeightfieldVolume(std::vector<CameraInfo> cameras, const Rig&
       roi_(roi),
       o_(options),
       streams_(cameras_.size()),
-      clock_(camera_names(cameras_), options.max_gap_s) {
+      clock_(camera_names(cameras_), options.max_gap_s, /*reference_by_phase=*/true) {
   if (cameras_.empty()) throw Error("heightfield: no cameras");
   if (!(roi.min.array() < roi.max.array()).all()) throw Error("heightfield: the ROI is empty");
   params_ = detail::rig_cameras(cameras_, rig);
-  for (const CameraParameters& p : params_) {
-    rays_.push_back(detail::camera_rays(p));
-    grid_box_.push_back(project_box(p, roi, 0.01));
-    mattress_px_.push_back(detail::mattress_pixels(rays_.back(), roi, o_.mattress));
-  }
+  // Each camera's rays and mattress pixels (tens of ms a camera), all at once:
+  // a live monitor's first frames wait for them.
+  const size_t n = params_.size();
+  rays_.resize(n);
+  grid_box_.resize(n);
+  mattress_px_.resize(n);
+  std::vector<std::future<void>> done;
+  for (size_t c = 0; c < n; ++c)
+    done.push_back(std::async(std::launch::async, [this, c, &roi] {
+      rays_[c] = detail::camera_rays(params_[c]);
+      grid_box_[c] = project_box(params_[c], roi, 0.01);
+      mattress_px_[c] = detail::mattress_pixels(rays_[c], roi, o_.mattress);
+    }));
+  for (auto& d : done) d.get();
   fused_ = HeightGrid::covering(roi, o_.cell_m);
 }
 
@@ -147,15 +157,19 @@ std::vector<VolumeSample> HeightfieldVolume::choose_field_orders() {
 }
 
 std::vector<VolumeSample> HeightfieldVolume::process(const Frame& f, const DepthCorrection& corr) {
+  const int reference = clock_.reference();
   if (!clock_.accept(f.camera, f.t_s)) return {};  // duplicated or out-of-order frame: ignored
   Timed timed{f.t_s, HeightGrid::covering(roi_, o_.cell_m)};
   detail::depth_to_height_grid(f.depth, rays_[f.camera], grid_box_[f.camera], roi_, corr,
                                o_.max_step_m, timed.grid);
   streams_[f.camera].push_back(std::move(timed));
-  if (clock_.is_reference(f.camera)) pending_.push_back(f.t_s);
+  if (reference < 0 && clock_.reference() >= 0)
+    add_reference_frames();  // just chosen: its frames so far (nothing was dropped before)
+  else if (clock_.is_reference(f.camera))
+    pending_.push_back(f.t_s);
 
   std::vector<VolumeSample> out;
-  while (!pending_.empty() && clock_.ready(pending_.front())) {
+  while (!pending_.empty() && clock_.ready(pending_.front(), o_.hold_s)) {
     out.push_back(compute(pending_.front()));
     pending_.pop_front();
   }
@@ -166,9 +180,17 @@ std::vector<VolumeSample> HeightfieldVolume::process(const Frame& f, const Depth
 std::vector<VolumeSample> HeightfieldVolume::finish() {
   std::vector<VolumeSample> out;
   if (!held_.empty()) out = choose_field_orders();
+  if (clock_.reference() < 0) {  // a stream too short to choose by the cameras' phases
+    clock_.choose_reference();
+    if (clock_.reference() >= 0) add_reference_frames();
+  }
   for (double t : pending_) out.push_back(compute(t));
   pending_.clear();
   return out;
+}
+
+void HeightfieldVolume::add_reference_frames() {
+  for (const Timed& g : streams_[clock_.reference()]) pending_.push_back(g.t);
 }
 
 void HeightfieldVolume::drop_old(double t) {
@@ -198,6 +220,9 @@ VolumeSample HeightfieldVolume::compute(double t) {
         break;
       }
     if (t > s.back().t) a = b = &s.back();
+    // A frame just before t stands for it alone, whether or not the next has
+    // come (so that the sample is the same however the cameras interleave).
+    if (a->t <= t && t - a->t <= o_.hold_s) b = a;
     if (std::abs(b->t - a->t) > 2 * o_.max_gap_s) continue;
     const double f = b->t > a->t ? std::clamp((t - a->t) / (b->t - a->t), 0.0, 1.0) : 0.0;
     for (size_t k = 0; k < cells; ++k) {

@@ -23,18 +23,29 @@ struct HeightfieldOptions {
   /// chosen from this many of its first frames' fits (or three times as many
   /// frames in all, should a camera be silent); they are held back till then.
   int field_order_frames = 30;
-  double cell_m = 0.003;           ///< grid cell side, m (a Kinect v2 pixel is about 3 mm at 1 m)
-  double max_step_m = 0.02;        ///< no surface across a depth step larger than this
-  int hole_fill_cells = 8;         ///< fill holes up to this many cells from data
-  double max_gap_s = 0.5;          ///< a camera silent this long is left out until it returns
+  double cell_m = 0.003;     ///< grid cell side, m (a Kinect v2 pixel is about 3 mm at 1 m)
+  double max_step_m = 0.02;  ///< no surface across a depth step larger than this
+  int hole_fill_cells = 8;   ///< fill holes up to this many cells from data
+  double max_gap_s = 0.5;    ///< a camera silent this long is left out until it returns
+  /// A camera's frame this little before a sample's instant stands for it
+  /// as it is (its time in the sample's taps), not interpolated with the
+  /// next: a live sample need not wait a whole interval for a camera whose
+  /// frames the capture jitter puts just before the
+  /// reference's (3 σ of two cameras' difference at 1 ms jitter each). s; 0:
+  /// always interpolate.
+  double hold_s = 0.004;
   bool mattress_reference = true;  ///< cancel each camera's common depth shift with the mattress
   MattressReferenceOptions mattress;
 };
 
-/// Streaming: frames in (capture order), volume samples out. One sample for
-/// each frame of the reference camera (the first camera that is sending),
-/// computed once every other camera has a frame at or after that instant, by
-/// linear interpolation in time of each camera's grid. A lost frame only
+/// Streaming: frames in (each camera's in capture order), volume samples out.
+/// One sample for each frame of the reference camera, computed once every
+/// other camera has a frame at or after that instant (or within hold_s
+/// before it), by linear interpolation in time of each camera's grid. The reference is the camera
+/// whose frames the others follow soonest (from every camera's first five
+/// frames, so the first samples wait for those), which keeps a live sample's
+/// wait for the other cameras short; the next one by the same rule when it
+/// stops. A lost frame only
 /// widens that interval; no spike. When the data choose the mattress field
 /// (MattressReferenceOptions::field_order −1), the first field_order_frames
 /// frames of each camera are held back until its order is chosen.
@@ -73,6 +84,7 @@ class HeightfieldVolume {
   using Stream = std::deque<Timed>;  // one camera's grids still needed for interpolation
   VolumeSample compute(double t);
   void drop_old(double t);
+  void add_reference_frames();
   std::vector<VolumeSample> process(const Frame& frame, const DepthCorrection& correction);
   std::vector<VolumeSample> choose_field_orders();
 

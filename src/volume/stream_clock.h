@@ -3,6 +3,17 @@
 // the streaming methods (heightfield, frame sync). One reference camera (the
 // first sending; the next when it stops), duplicated or out-of-order frames
 // refused, a camera silent for max_gap_s left out with a warning until it returns.
+//
+// With reference_by_phase the reference is instead the camera whose frames
+// the others follow soonest, so that a sample at its frames waits least for
+// theirs: chosen once every camera has sent kPhaseFrames frames (or, for one
+// that never sends, max_gap_s after the first frame), from those first
+// frames only, so that the choice does not depend on how the cameras'
+// frames interleave. Each camera's interval is the median of its first
+// intervals and its phase the median of its frames' offsets from that grid
+// (robust to the capture jitter). Among the fastest cameras (interval within
+// 10 % of the shortest), the one with the smallest largest wait, each other
+// camera's wait being its phase after the candidate's, modulo its interval.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -11,15 +22,21 @@ namespace breathcam::detail {
 
 class StreamClock {
  public:
-  StreamClock(std::vector<std::string> names, double max_gap_s);
+  static constexpr int kPhaseFrames = 5;
+  StreamClock(std::vector<std::string> names, double max_gap_s, bool reference_by_phase = false);
   /// Registers a frame of `camera` at `t`; false for a duplicated or
   /// out-of-order frame, which the caller ignores.
   bool accept(int camera, double t);
   bool is_reference(int camera) const { return camera == reference_; }
+  /// The reference camera; −1 until it is chosen.
+  int reference() const { return reference_; }
+  /// Chooses the reference now, with what has come (at the end of a short
+  /// stream); a no-op once chosen or before any frame.
+  void choose_reference();
   bool stopped(int camera) const { return cams_[camera].stopped; }
-  /// Every camera still sending has a frame at or after t (one that never
-  /// sent is waited for max_gap_s, then not).
-  bool ready(double t) const;
+  /// Every camera still sending has a frame at or after t − slack (one that
+  /// never sent is waited for max_gap_s, then not).
+  bool ready(double t, double slack = 0) const;
   /// The newest frame time of any camera.
   double now() const { return now_; }
   const std::vector<std::string>& warnings() const { return warnings_; }
@@ -33,12 +50,16 @@ class StreamClock {
     double last_t = -1e300;
     int64_t frames = 0;
     bool stopped = false;
+    std::vector<double> first_t;     // its first kPhaseFrames frames' times
+    double interval = 0, phase = 0;  // from those, once it has them all (0: unknown)
   };
+  int by_phase(int fallback) const;
   std::vector<std::string> names_;
   double max_gap_s_;
   std::vector<Camera> cams_;
+  bool reference_by_phase_;
   int reference_ = -1;
-  double now_ = -1e300;
+  double now_ = -1e300, start_ = 1e300;
   std::vector<std::string> warnings_;
 };
 

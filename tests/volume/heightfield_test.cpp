@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <random>
 
 #include "io/frame_source.h"
 #include "io/pinhole.h"
@@ -12,6 +13,7 @@
 #include "static_scenes.h"
 #include "test_util.h"
 #include "volume/mattress_reference.h"
+#include "volume/stream_clock.h"
 
 namespace breathcam {
 namespace {
@@ -220,14 +222,25 @@ TEST(Heightfield, ObserverSeesEverySampleOfABatch) {
     EXPECT_GT(coverage, 0.5);
     observed.push_back(v);
   });
+  std::vector<Frame> frames;
+  for (auto src = s.frame_source(); auto f = src->next();) frames.push_back(std::move(*f));
+  // The reference camera (the one at whose frames the samples are), from a first pass.
+  int reference = -1;
+  {
+    HeightfieldVolume first(s.cameras(), s.true_rig(p.board),
+                            sim::hand_roi(p.sessions[1].spec.scene.phantom), ho);
+    for (const Frame& f : frames)
+      for (const VolumeSample& v : first.push(f))
+        for (const Frame& g : frames)
+          if (g.t_s == v.t_s) reference = g.camera;
+  }
+  ASSERT_GE(reference, 0);
   std::vector<VolumeSample> returned;
   size_t largest_batch = 0;
-  int reference = -1;  // the first camera to send
-  for (auto src = s.frame_source(); auto f = src->next();) {
-    if (reference < 0) reference = f->camera;
-    if (f->camera != reference && f->index >= 1 && f->index <= 9)
+  for (const Frame& f : frames) {
+    if (f.camera != reference && f.index >= 10 && f.index <= 18)
       continue;  // the other loses 9 frames
-    const auto batch = hv.push(*f);
+    const auto batch = hv.push(f);
     largest_batch = std::max(largest_batch, batch.size());
     returned.insert(returned.end(), batch.begin(), batch.end());
   }
@@ -237,6 +250,91 @@ TEST(Heightfield, ObserverSeesEverySampleOfABatch) {
   for (size_t k = 0; k < observed.size(); ++k) {
     EXPECT_EQ(observed[k].t_s, returned[k].t_s);
     EXPECT_EQ(observed[k].volume_ml, returned[k].volume_ml);
+  }
+}
+
+// Cameras at 30 fps whose frames come 0, 25 and 27 ms into each interval
+// (1 ms jitter): a sample at the second's frames waits 2 ms for the third's
+// and 8 ms for the first's next; at the first's, 27 ms.
+TEST(StreamClock, ReferenceIsTheCameraTheOthersFollowSoonest) {
+  detail::StreamClock clock({"a", "b", "c"}, 0.5, /*reference_by_phase=*/true);
+  std::mt19937 rng(7);
+  std::normal_distribution<double> jitter(0, 0.001);
+  const double phase[3] = {0, 0.025, 0.027};
+  struct F {
+    double t;
+    int camera;
+  };
+  std::vector<F> frames;
+  for (int k = 0; k < 20; ++k)
+    for (int c = 0; c < 3; ++c) frames.push_back({k / 30.0 + phase[c] + jitter(rng), c});
+  std::sort(frames.begin(), frames.end(), [](const F& x, const F& y) { return x.t < y.t; });
+  std::vector<int> seen(3, 0);
+  for (const F& f : frames) {
+    ASSERT_TRUE(clock.accept(f.camera, f.t));
+    ++seen[f.camera];
+    if (*std::min_element(seen.begin(), seen.end()) < detail::StreamClock::kPhaseFrames)
+      EXPECT_EQ(clock.reference(), -1);
+    else
+      EXPECT_EQ(clock.reference(), 1);
+  }
+  // Without: the first camera to send.
+  detail::StreamClock first({"a", "b", "c"}, 0.5);
+  for (const F& f : frames) first.accept(f.camera, f.t);
+  EXPECT_EQ(first.reference(), frames[0].camera);
+}
+
+// Two cameras whose frames alternate 1 ms before and 1 ms after each other's
+// (capture jitter): with hold_s, each sample comes out with the later frame
+// of its own round, the earlier camera's frame as it is; always
+// interpolating, a sample often waits for the other camera's next frame.
+// And the samples are the same however the two cameras' frames interleave.
+TEST(Heightfield, AFrameJustBeforeTheInstantStandsForIt) {
+  const sim::Preset p = paper(1, 1.0);
+  const sim::SimulatedSession s(p.sessions[1].spec);
+  std::vector<Frame> frames;
+  for (auto src = s.frame_source(); auto f = src->next();) frames.push_back(std::move(*f));
+  for (Frame& f : frames)  // round k at k / 30 s, cam1 ±1 ms from cam0
+    f.t_s = f.index / 30.0 + (f.camera == 1 ? (f.index % 2 ? 0.001 : -0.001) : 0.0);
+  // In capture order, and with cam0's frames each given two rounds late.
+  auto order = [&](double cam0_late_s) {
+    std::vector<const Frame*> v;
+    for (const Frame& f : frames) v.push_back(&f);
+    std::stable_sort(v.begin(), v.end(), [&](const Frame* x, const Frame* y) {
+      return x->t_s + (x->camera == 0) * cam0_late_s < y->t_s + (y->camera == 0) * cam0_late_s;
+    });
+    return v;
+  };
+  for (double hold : {0.004, 0.0}) {
+    SCOPED_TRACE(hold);
+    HeightfieldOptions ho;
+    ho.hold_s = hold;
+    ho.mattress.field_order = 1;  // no frame held back while the data choose it
+    std::vector<VolumeSample> in_order, interleaved;
+    int late = 0, on_time = 0;  // samples after the start: out with their own round's frames or not
+    for (double cam0_late : {0.0, 0.07}) {
+      HeightfieldVolume hv(s.cameras(), s.true_rig(p.board),
+                           sim::hand_roi(p.sessions[1].spec.scene.phantom), ho);
+      std::vector<VolumeSample>& out = cam0_late > 0 ? interleaved : in_order;
+      for (const Frame* f : order(cam0_late))
+        for (const VolumeSample& v : hv.push(*f)) {
+          out.push_back(v);
+          if (cam0_late > 0 || f->index <= detail::StreamClock::kPhaseFrames) continue;
+          (std::lround(v.t_s * 30) == f->index ? on_time : late)++;
+        }
+      for (const VolumeSample& v : hv.finish()) out.push_back(v);
+    }
+    if (hold > 0) {
+      EXPECT_EQ(late, 0);
+      EXPECT_GT(on_time, 15);
+    } else {
+      EXPECT_GT(late, 5);
+    }
+    ASSERT_EQ(in_order.size(), interleaved.size());
+    for (size_t k = 0; k < in_order.size(); ++k) {
+      EXPECT_EQ(in_order[k].t_s, interleaved[k].t_s);
+      EXPECT_EQ(in_order[k].volume_ml, interleaved[k].volume_ml) << in_order[k].t_s;
+    }
   }
 }
 

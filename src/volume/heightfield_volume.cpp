@@ -100,7 +100,8 @@ HeightfieldVolume::HeightfieldVolume(std::vector<CameraInfo> cameras, const Rig&
       roi_(roi),
       o_(options),
       streams_(cameras_.size()),
-      clock_(camera_names(cameras_), options.max_gap_s, /*reference_by_phase=*/true) {
+      clock_(camera_names(cameras_), options.max_gap_s, /*reference_by_phase=*/true,
+             options.reference_recheck_s) {
   if (cameras_.empty()) throw Error("heightfield: no cameras");
   if (!(roi.min.array() < roi.max.array()).all()) throw Error("heightfield: the ROI is empty");
   params_ = detail::rig_cameras(cameras_, rig);
@@ -158,15 +159,20 @@ std::vector<VolumeSample> HeightfieldVolume::choose_field_orders() {
 
 std::vector<VolumeSample> HeightfieldVolume::process(const Frame& f, const DepthCorrection& corr) {
   const int reference = clock_.reference();
+  const double switched = clock_.switch_t();
   if (!clock_.accept(f.camera, f.t_s)) return {};  // duplicated or out-of-order frame: ignored
   Timed timed{f.t_s, HeightGrid::covering(roi_, o_.cell_m)};
   detail::depth_to_height_grid(f.depth, rays_[f.camera], grid_box_[f.camera], roi_, corr,
                                o_.max_step_m, timed.grid);
   streams_[f.camera].push_back(std::move(timed));
-  if (reference < 0 && clock_.reference() >= 0)
+  if (reference < 0 && clock_.reference() >= 0) {
     add_reference_frames();  // just chosen: its frames so far (nothing was dropped before)
-  else if (clock_.is_reference(f.camera))
-    pending_.push_back(f.t_s);
+  } else {
+    if (clock_.switch_t() != switched)  // moved: the new one's frames after the move, if any came
+      for (const Timed& g : streams_[clock_.reference()])
+        if (g.t > clock_.switch_t()) add_pending(g.t);
+    if (clock_.is_reference(f.camera, f.t_s)) add_pending(f.t_s);
+  }
 
   std::vector<VolumeSample> out;
   while (!pending_.empty() && clock_.ready(pending_.front(), o_.hold_s)) {
@@ -191,6 +197,11 @@ std::vector<VolumeSample> HeightfieldVolume::finish() {
 
 void HeightfieldVolume::add_reference_frames() {
   for (const Timed& g : streams_[clock_.reference()]) pending_.push_back(g.t);
+}
+
+void HeightfieldVolume::add_pending(double t) {
+  // In time order (a frame may come after a later one of another camera).
+  pending_.insert(std::upper_bound(pending_.begin(), pending_.end(), t), t);
 }
 
 void HeightfieldVolume::drop_old(double t) {

@@ -34,6 +34,10 @@ struct HeightfieldOptions {
   /// reference's (3 σ of two cameras' difference at 1 ms jitter each). s; 0:
   /// always interpolate.
   double hold_s = 0.004;
+  /// The reference camera is looked at again every this many seconds of
+  /// stream, as the cameras' phases drift apart (their clocks differ by tens
+  /// of ppm); 0: chosen once.
+  double reference_recheck_s = 10;
   bool mattress_reference = true;  ///< cancel each camera's common depth shift with the mattress
   MattressReferenceOptions mattress;
 };
@@ -44,8 +48,9 @@ struct HeightfieldOptions {
 /// before it), by linear interpolation in time of each camera's grid. The reference is the camera
 /// whose frames the others follow soonest (from every camera's first five
 /// frames, so the first samples wait for those), which keeps a live sample's
-/// wait for the other cameras short; the next one by the same rule when it
-/// stops. A lost frame only
+/// wait for the other cameras short; looked at again every
+/// reference_recheck_s as the phases drift, and the next one by the same
+/// rule when it stops. A lost frame only
 /// widens that interval; no spike. When the data choose the mattress field
 /// (MattressReferenceOptions::field_order −1), the first field_order_frames
 /// frames of each camera are held back until its order is chosen.
@@ -85,6 +90,7 @@ class HeightfieldVolume {
   VolumeSample compute(double t);
   void drop_old(double t);
   void add_reference_frames();
+  void add_pending(double t);
   std::vector<VolumeSample> process(const Frame& frame, const DepthCorrection& correction);
   std::vector<VolumeSample> choose_field_orders();
 

@@ -14,7 +14,17 @@
 // (robust to the capture jitter). Among the fastest cameras (interval within
 // 10 % of the shortest), the one with the smallest largest wait, each other
 // camera's wait being its phase after the candidate's, modulo its interval.
+//
+// Cameras' clocks differ by tens of ppm, so their phases drift (a whole
+// interval in minutes). With recheck_s > 0 the choice is looked at again at
+// the reference's first frame in each recheck_s of stream time, from every
+// camera's latest kPhaseFrames frames at least kSettleS before it (frames
+// that have surely come, however the cameras interleave), and the reference
+// moves when another one's largest wait is shorter by a quarter interval.
+// The samples are then at the old reference's frames up to that frame and at
+// the new one's after it (is_reference(camera, t)).
 #include <cstdint>
+#include <deque>
 #include <string>
 #include <vector>
 
@@ -23,11 +33,20 @@ namespace breathcam::detail {
 class StreamClock {
  public:
   static constexpr int kPhaseFrames = 5;
-  StreamClock(std::vector<std::string> names, double max_gap_s, bool reference_by_phase = false);
+  static constexpr double kSettleS = 0.1;
+  StreamClock(std::vector<std::string> names, double max_gap_s, bool reference_by_phase = false,
+              double recheck_s = 0);
   /// Registers a frame of `camera` at `t`; false for a duplicated or
   /// out-of-order frame, which the caller ignores.
   bool accept(int camera, double t);
   bool is_reference(int camera) const { return camera == reference_; }
+  /// Whether a sample is due at this frame: the reference's frames, the
+  /// reference before the last move up to switch_t().
+  bool is_reference(int camera, double t) const {
+    return (camera == reference_ && t > switch_t_) || (camera == previous_ && t <= switch_t_);
+  }
+  /// The frame time at which the reference last moved (−∞: never).
+  double switch_t() const { return switch_t_; }
   /// The reference camera; −1 until it is chosen.
   int reference() const { return reference_; }
   /// Chooses the reference now, with what has come (at the end of a short
@@ -50,15 +69,25 @@ class StreamClock {
     double last_t = -1e300;
     int64_t frames = 0;
     bool stopped = false;
-    std::vector<double> first_t;     // its first kPhaseFrames frames' times
-    double interval = 0, phase = 0;  // from those, once it has them all (0: unknown)
+    std::vector<double> first_t;  // its first kPhaseFrames frames' times
+    std::deque<double> recent;    // its latest frames' times
   };
-  int by_phase(int fallback) const;
+  // A camera's frame grid: its interval (0: unknown) and one instant on it.
+  struct Grid {
+    double interval = 0, phase = 0;
+  };
+  static Grid grid_of(const std::vector<double>& times);
+  static double worst_wait(const std::vector<Grid>& g, size_t c);
+  int by_phase(const std::vector<Grid>& g, int fallback) const;
+  void recheck(double t);
   std::vector<std::string> names_;
   double max_gap_s_;
   std::vector<Camera> cams_;
   bool reference_by_phase_;
-  int reference_ = -1;
+  double recheck_s_;
+  std::vector<Grid> first_grid_;  // from each camera's first frames
+  int reference_ = -1, previous_ = -1;
+  double switch_t_ = -1e300;
   double now_ = -1e300, start_ = 1e300;
   std::vector<std::string> warnings_;
 };

@@ -253,6 +253,17 @@ TEST(Heightfield, ObserverSeesEverySampleOfABatch) {
   }
 }
 
+// The frames in capture order, but with camera 0's each given cam0_late_s
+// later (negative: earlier), each camera's own order kept.
+std::vector<const Frame*> interleaved(const std::vector<Frame>& frames, double cam0_late_s) {
+  std::vector<const Frame*> v;
+  for (const Frame& f : frames) v.push_back(&f);
+  std::stable_sort(v.begin(), v.end(), [&](const Frame* x, const Frame* y) {
+    return x->t_s + (x->camera == 0) * cam0_late_s < y->t_s + (y->camera == 0) * cam0_late_s;
+  });
+  return v;
+}
+
 // Cameras at 30 fps whose frames come 0, 25 and 27 ms into each interval
 // (1 ms jitter): a sample at the second's frames waits 2 ms for the third's
 // and 8 ms for the first's next; at the first's, 27 ms.
@@ -284,6 +295,52 @@ TEST(StreamClock, ReferenceIsTheCameraTheOthersFollowSoonest) {
   EXPECT_EQ(first.reference(), frames[0].camera);
 }
 
+// Two cameras at 30 fps whose clocks differ by 100 ppm, the second starting
+// 2 ms after the first: after a minute its frames come 4 ms before the
+// first's, and a sample at the first's frames waits nearly a whole
+// interval. Looked at again every 10 s, the reference moves, and no sample
+// waits more than 3/4 of an interval once it has.
+TEST(StreamClock, TheReferenceFollowsThePhasesAsTheyDrift) {
+  std::mt19937 rng(11);
+  std::normal_distribution<double> jitter(0, 0.0005);
+  struct F {
+    double t;
+    int camera;
+  };
+  std::vector<F> frames;
+  for (int k = 0; k < 9000; ++k) {  // 300 s
+    frames.push_back({k / 30.0 + jitter(rng), 0});
+    frames.push_back({0.002 + k / (30.0 * (1 + 1e-4)) + jitter(rng), 1});
+  }
+  std::sort(frames.begin(), frames.end(), [](const F& x, const F& y) { return x.t < y.t; });
+  std::vector<double> times[2];
+  for (const F& f : frames) times[f.camera].push_back(f.t);
+  const double interval = 1 / 30.0, hold = 0.004;
+  for (double recheck : {10.0, 0.0}) {
+    SCOPED_TRACE(recheck);
+    detail::StreamClock clock({"a", "b"}, 0.5, /*reference_by_phase=*/true, recheck);
+    int samples = 0, long_waits = 0;  // after the first minute
+    for (const F& f : frames) {
+      ASSERT_TRUE(clock.accept(f.camera, f.t));
+      if (!clock.is_reference(f.camera, f.t) || f.t < 70) continue;
+      // The other camera's frame the sample needs: its first at or after t − hold.
+      const std::vector<double>& o = times[1 - f.camera];
+      const auto next = std::lower_bound(o.begin(), o.end(), f.t - hold);
+      if (next == o.end()) continue;
+      ++samples;
+      long_waits += *next - f.t > 0.75 * interval;
+    }
+    EXPECT_GT(samples, 6000);
+    if (recheck > 0) {
+      EXPECT_GT(clock.switch_t(), 50);
+      EXPECT_EQ(long_waits, 0);
+    } else {
+      EXPECT_EQ(clock.switch_t(), -1e300);
+      EXPECT_GT(long_waits, samples / 10);
+    }
+  }
+}
+
 // Two cameras whose frames alternate 1 ms before and 1 ms after each other's
 // (capture jitter): with hold_s, each sample comes out with the later frame
 // of its own round, the earlier camera's frame as it is; always
@@ -297,14 +354,7 @@ TEST(Heightfield, AFrameJustBeforeTheInstantStandsForIt) {
   for (Frame& f : frames)  // round k at k / 30 s, cam1 ±1 ms from cam0
     f.t_s = f.index / 30.0 + (f.camera == 1 ? (f.index % 2 ? 0.001 : -0.001) : 0.0);
   // In capture order, and with cam0's frames each given two rounds late.
-  auto order = [&](double cam0_late_s) {
-    std::vector<const Frame*> v;
-    for (const Frame& f : frames) v.push_back(&f);
-    std::stable_sort(v.begin(), v.end(), [&](const Frame* x, const Frame* y) {
-      return x->t_s + (x->camera == 0) * cam0_late_s < y->t_s + (y->camera == 0) * cam0_late_s;
-    });
-    return v;
-  };
+  auto order = [&](double cam0_late_s) { return interleaved(frames, cam0_late_s); };
   for (double hold : {0.004, 0.0}) {
     SCOPED_TRACE(hold);
     HeightfieldOptions ho;
@@ -336,6 +386,49 @@ TEST(Heightfield, AFrameJustBeforeTheInstantStandsForIt) {
       EXPECT_EQ(in_order[k].volume_ml, interleaved[k].volume_ml) << in_order[k].t_s;
     }
   }
+}
+
+// The reference moving (the second camera's clock running 1 % fast, looked
+// at every 0.3 s) changes nothing about how the cameras may interleave: the
+// same samples whether the frames come in capture order or one camera's
+// 70 ms late; and the samples are at both cameras' frames.
+TEST(Heightfield, TheSamplesDoNotDependOnTheInterleavingWhenTheReferenceMoves) {
+  const sim::Preset p = paper(1, 1.0);
+  const sim::SimulatedSession s(p.sessions[1].spec);
+  std::vector<Frame> frames;
+  for (auto src = s.frame_source(); auto f = src->next();) frames.push_back(std::move(*f));
+  for (Frame& f : frames) f.t_s = f.camera == 1 ? 0.002 + f.index / (30.0 * 1.01) : f.index / 30.0;
+  auto run = [&](double cam0_late_s) {
+    const std::vector<const Frame*> v = interleaved(frames, cam0_late_s);
+    HeightfieldOptions ho;
+    ho.reference_recheck_s = 0.3;
+    ho.mattress.field_order = 1;
+    HeightfieldVolume hv(s.cameras(), s.true_rig(p.board),
+                         sim::hand_roi(p.sessions[1].spec.scene.phantom), ho);
+    std::vector<VolumeSample> out;
+    for (const Frame* f : v)
+      for (const VolumeSample& x : hv.push(*f)) out.push_back(x);
+    for (const VolumeSample& x : hv.finish()) out.push_back(x);
+    return out;
+  };
+  const std::vector<VolumeSample> in_order = run(0);
+  for (double cam0_late : {0.07, -0.07}) {  // the first camera's frames late, the second's
+    SCOPED_TRACE(cam0_late);
+    const std::vector<VolumeSample> late = run(cam0_late);
+    ASSERT_EQ(in_order.size(), late.size());
+    for (size_t k = 0; k < in_order.size(); ++k) {
+      EXPECT_EQ(in_order[k].t_s, late[k].t_s);
+      EXPECT_EQ(in_order[k].volume_ml, late[k].volume_ml) << in_order[k].t_s;
+    }
+  }
+  int at[2] = {0, 0};
+  for (size_t k = 0; k < in_order.size(); ++k) {
+    if (k > 0) EXPECT_GT(in_order[k].t_s, in_order[k - 1].t_s);
+    for (const Frame& f : frames)
+      if (f.t_s == in_order[k].t_s) ++at[f.camera];
+  }
+  EXPECT_GT(at[0], 3);
+  EXPECT_GT(at[1], 3);
 }
 
 TEST(Heightfield, RigWithoutASessionCamera) {

@@ -6,6 +6,7 @@
 
 #include "app/commands.h"
 #include "app/frame_input.h"
+#include "io/detail/median.h"
 #include "io/error.h"
 #include "io/frame_source.h"
 #include "io/png.h"
@@ -22,12 +23,6 @@ struct InspectArgs {
   RecordingFlags recording;
   bool all_frames = false;
 };
-
-double median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
-}
 
 // Width of the camera column: the longest name.
 int name_width(const std::vector<std::string>& names) {
@@ -65,7 +60,7 @@ void print_row(int nw, const std::string& name, const Intrinsics& in, const std:
                bool ir, const DepthCheck& d) {
   std::vector<double> dt;
   for (size_t i = 1; i < t.size(); ++i) dt.push_back(t[i] - t[i - 1]);
-  const double step = median(dt);
+  const double step = detail::median(dt);
   int gaps = 0;
   for (double d : dt) gaps += d > 1.5 * step;
   const double span = t.empty() ? 0 : t.back() - t.front();

@@ -3,7 +3,7 @@
 #include <limits>
 
 #include "breath/detail/detection.h"
-#include "breath/detail/median.h"
+#include "io/detail/median.h"
 
 namespace breathcam::detail {
 

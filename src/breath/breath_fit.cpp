@@ -2,7 +2,7 @@
 
 #include "breath/detail/breath_fit_start.h"
 #include "breath/detail/breath_model.h"
-#include "breath/detail/median.h"
+#include "io/detail/median.h"
 #include "io/error.h"
 
 #include <ceres/ceres.h>

@@ -5,7 +5,7 @@
 #include <limits>
 
 #include "breath/detail/format.h"
-#include "breath/detail/median.h"
+#include "io/detail/median.h"
 
 namespace breathcam {
 

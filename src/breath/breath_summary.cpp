@@ -1,8 +1,8 @@
 #include <cmath>
 
 #include "breath/detail/format.h"
-#include "breath/detail/median.h"
 #include "breath/detail/summary.h"
+#include "io/detail/median.h"
 
 namespace breathcam::detail {
 

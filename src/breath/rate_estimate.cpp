@@ -9,10 +9,10 @@
 
 #include "breath/detail/detection.h"
 #include "breath/detail/format.h"
-#include "breath/detail/median.h"
 #include "breath/detail/noise_background.h"
 #include "breath/detail/uniform.h"
 #include "breath/sample_noise.h"
+#include "io/detail/median.h"
 
 namespace breathcam {
 

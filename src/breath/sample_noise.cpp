@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "breath/detail/median.h"
+#include "io/detail/median.h"
 
 namespace breathcam {
 

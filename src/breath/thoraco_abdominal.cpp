@@ -9,7 +9,7 @@
 #include <Eigen/Dense>
 
 #include "breath/detail/format.h"
-#include "breath/detail/median.h"
+#include "io/detail/median.h"
 
 namespace breathcam {
 namespace {

@@ -7,7 +7,7 @@
 
 #include "breath/detail/format.h"
 #include "breath/detail/mean_sd.h"
-#include "breath/detail/median.h"
+#include "io/detail/median.h"
 
 namespace breathcam {
 

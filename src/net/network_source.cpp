@@ -9,6 +9,7 @@
 #include <map>
 #include <set>
 
+#include "io/detail/median.h"
 #include "io/error.h"
 #include "net/clock_sync.h"
 #include "net/frame_link.h"
@@ -173,12 +174,9 @@ class NetworkSource : public FrameSource {
   double earliest_next(size_t c) const {
     if (intervals_[c].size() < 3) return -1e300;
     std::vector<double> v(intervals_[c].begin(), intervals_[c].end());
-    const size_t mid = v.size() / 2;
-    std::nth_element(v.begin(), v.begin() + mid, v.end());
-    const double usual = v[mid];
+    const double usual = detail::median(v);
     for (double& x : v) x = std::abs(x - usual);
-    std::nth_element(v.begin(), v.begin() + mid, v.end());
-    const double margin = std::clamp(3 * 1.4826 * v[mid], 0.001, 0.25 * usual);
+    const double margin = std::clamp(3 * 1.4826 * detail::median(v), 0.001, 0.25 * usual);
     return last_t_[c] + usual - margin;
   }
 

@@ -30,9 +30,8 @@ struct HeightfieldOptions {
   /// A camera's frame this little before a sample's instant stands for it
   /// as it is (its time in the sample's taps), not interpolated with the
   /// next: a live sample need not wait a whole interval for a camera whose
-  /// frames the capture jitter puts just before the
-  /// reference's (3 σ of two cameras' difference at 1 ms jitter each). s; 0:
-  /// always interpolate.
+  /// frames the capture jitter puts just before the reference's (3 σ of two
+  /// cameras' difference at 1 ms jitter each). s; 0: always interpolate.
   double hold_s = 0.004;
   /// The reference camera is looked at again every this many seconds of
   /// stream, as the cameras' phases drift apart (their clocks differ by tens
@@ -45,12 +44,12 @@ struct HeightfieldOptions {
 /// Streaming: frames in (each camera's in capture order), volume samples out.
 /// One sample for each frame of the reference camera, computed once every
 /// other camera has a frame at or after that instant (or within hold_s
-/// before it), by linear interpolation in time of each camera's grid. The reference is the camera
-/// whose frames the others follow soonest (from every camera's first five
-/// frames, so the first samples wait for those), which keeps a live sample's
-/// wait for the other cameras short; looked at again every
-/// reference_recheck_s as the phases drift, and the next one by the same
-/// rule when it stops. A lost frame only
+/// before it), by linear interpolation in time of each camera's grid. The
+/// reference is the camera whose frames the others follow soonest (from
+/// every camera's first five frames, so the first samples wait for those),
+/// which keeps a live sample's wait for the other cameras short; it is
+/// looked at again every reference_recheck_s as the phases drift, and the
+/// next one is chosen by the same rule when it stops. A lost frame only
 /// widens that interval; no spike. When the data choose the mattress field
 /// (MattressReferenceOptions::field_order −1), the first field_order_frames
 /// frames of each camera are held back until its order is chosen.

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "io/detail/median.h"
+
 namespace breathcam::detail {
 
 StreamClock::StreamClock(std::vector<std::string> names, double max_gap_s, bool reference_by_phase,
@@ -13,14 +15,6 @@ StreamClock::StreamClock(std::vector<std::string> names, double max_gap_s, bool 
       reference_by_phase_(reference_by_phase),
       recheck_s_(recheck_s),
       first_grid_(names_.size()) {}
-
-namespace {
-double median(std::vector<double> v) {
-  const size_t mid = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + mid, v.end());
-  return v[mid];
-}
-}  // namespace
 
 StreamClock::Grid StreamClock::grid_of(const std::vector<double>& t) {
   if (t.size() < 3) return {};

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <vector>
 
-#include "breath/detail/median.h"
+#include "io/detail/median.h"
 #include "io/types.h"
 
 namespace breathcam::detail {

@@ -1,5 +1,6 @@
 #pragma once
-// Internal to breath: the median the analysis and the monitor both use.
+// Internal: the median the stages share (breath analysis, the volume stage's
+// camera clock, the network source, inspect).
 #include <algorithm>
 #include <vector>
 

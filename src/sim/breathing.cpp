@@ -26,6 +26,8 @@ double breath_volume(const Breath& b, double t) {
                                                : b.vt_ml * 0.5 * (1 - std::cos(kPi * x));
   }
   if (s < b.ti_s) return b.vt_ml;  // end-inspiratory pause: the plateau
+  if (b.expiration == Expiration::HalfCosine)
+    return b.vt_ml * 0.5 * (1 + std::cos(kPi * (s - b.ti_s) / b.te_s));
   // Passive exponential expiration, shifted and scaled so it meets the
   // baseline exactly at the end of the breath: peak-to-trough is vt_ml.
   const double e = s - b.ti_s;
@@ -91,7 +93,8 @@ BreathingCurve BreathingCurve::spontaneous(const SpontaneousSettings& s, double 
     const double period = varied(mean_period, s.rr_cv, 0.6, 1.6);
     const double ti = std::min(varied(s.it_s, s.it_cv, 0.6, 1.5), 0.6 * period);
     const double vt = varied(s.vt_ml, s.vt_cv, 0.4, 1.8);
-    breaths.push_back({t, ti, period - ti, vt, s.tau_s, InspiratoryFlow::HalfSine});
+    breaths.push_back(
+        {t, ti, period - ti, vt, s.tau_s, InspiratoryFlow::HalfSine, 0, 0, s.expiration});
     t += period;
   }
   return BreathingCurve(std::move(breaths));

@@ -14,15 +14,21 @@ enum class InspiratoryFlow {
   Decelerating,
 };
 
+/// How a breath's volume returns to the baseline.
+enum class Expiration {
+  Passive,     ///< the lung emptying through its resistance: exponential, τ = R·C, fastest first
+  HalfCosine,  ///< flow rising from and falling to zero (braked expiration, a crank-driven phantom)
+};
+
 enum class VentilationMode {
   VolumeControl,    ///< constant inspiratory flow (InspiratoryFlow::Constant)
   PressureControl,  ///< decelerating inspiratory flow (InspiratoryFlow::Decelerating)
 };
 
 /// One breath: inspiratory flow over ti_s − pause_s up to vt_ml, an end-inspiratory
-/// pause (no flow, volume held at vt_ml) for pause_s, then passive expiration over
-/// te_s back to the baseline (exactly). ti_s is the whole inspiratory time, pause
-/// included, as a ventilator's set IT; the volume first reaches its peak at
+/// pause (no flow, volume held at vt_ml) for pause_s, then expiration over te_s
+/// back to the baseline (exactly): passive, or a half cosine over the whole te_s. ti_s is the whole
+/// inspiratory time, pause included, as a ventilator's set IT; the volume first reaches its peak at
 /// t_peak_s() = t_start_s + ti_s − pause_s and stays there until t_start_s + ti_s.
 struct Breath {
   double t_start_s = 0;
@@ -33,6 +39,7 @@ struct Breath {
   InspiratoryFlow flow = InspiratoryFlow::Constant;
   double pause_s = 0;     ///< end-inspiratory pause, part of ti_s; 0 ≤ pause_s < ti_s
   double insp_tau_s = 0;  ///< Decelerating: inspiratory time constant τi; 0: same as tau_s
+  Expiration expiration = Expiration::Passive;
   /// When the volume first reaches vt_ml: the end of the inspiratory flow.
   double t_peak_s() const { return t_start_s + (ti_s - pause_s); }
   /// How long the inspiratory flow lasts (ti_s without the pause).
@@ -62,8 +69,11 @@ struct SpontaneousSettings {
   double vt_cv = 0.12;        ///< coefficient of variation of Vt
   double it_s = 0.5;          ///< mean inspiratory time
   double it_cv = 0.08;        ///< coefficient of variation of IT
-  double tau_s = 0.2;         ///< expiratory time constant
+  double tau_s = 0.2;         ///< expiratory time constant (Passive)
   std::vector<Apnea> apneas;  ///< pauses with no breathing
+  /// Passive, or HalfCosine: with rr_cv = it_cv = vt_cv = 0 a sinusoidal
+  /// phantom (a crank-driven bellows), with variation a braked expiration.
+  Expiration expiration = Expiration::Passive;
 };
 
 /// Volume above the end-expiratory baseline as a function of time; ≥ 0.

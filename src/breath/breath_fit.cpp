@@ -2,6 +2,7 @@
 
 #include "breath/detail/breath_fit_start.h"
 #include "breath/detail/breath_model.h"
+#include "breath/detail/vuong.h"
 #include "io/detail/median.h"
 #include "io/error.h"
 
@@ -22,6 +23,13 @@ using namespace detail;  // the model's slots and templates
 
 // The pause share a pause's own start searches with (ventilators' pauses are 10–30 % of IT).
 constexpr double kStartPause = 0.3;
+// The χ² per sample below which a run's fit is taken to explain its samples
+// (the residuals noise-like), for the choice of its expiration's kind.
+constexpr double kMaxChi2PerSample = 1.5;
+// How consistently the cosine fall must fit a run better than the passive
+// expiration (Vuong's z, a standard normal when the two fit equally well):
+// one-sided, 2.3 %.
+constexpr double kMinVuongZ = 2;
 
 // A sample's residual. Its segment is whichever of (k−1, k, k+1) holds t
 // under the current onsets; k is where it started. Segments 0…m−1 are
@@ -48,7 +56,7 @@ struct SampleResidual {
   template <typename T>
   T value(const T* prev, const T* cur, const T* next, const T* shape, const T& tt) const {
     if (tt < cur[kT0]) {
-      if (k == 0) return before_run(cur, tt);
+      if (k == 0) return before_run(cur, shape, tt);
       return breath_value(prev, shape, tt);
     }
     if (k == m) return after_run(prev, cur, shape, tt);
@@ -136,6 +144,25 @@ double sum_squares_between(const std::vector<VolumeSample>& curve, const Params&
   return ss;
 }
 
+// Every sample's residual in [ta, tb] (in units of sigma) under the run's
+// model p, each sample in the segment its time falls in, as the solve has it.
+std::vector<double> residuals_within(const std::vector<VolumeSample>& curve, double ta, double tb,
+                                     double sigma, const Params& p, const Shape& shape) {
+  const int m = static_cast<int>(p.size()) - 1;
+  std::vector<double> out;
+  const auto [first, end] = samples_within(curve, ta, tb);
+  int k = 0;
+  for (auto it = first; it != end; ++it) {
+    const VolumeSample& s = *it;
+    while (k < m && s.t_s >= p[k + 1][kT0]) ++k;
+    const SampleResidual r{k, m, s.t_s, s.volume_ml, sigma, s.taps};
+    double d = 0;
+    r(p[std::max(k - 1, 0)].data(), p[k].data(), p[std::min(k + 1, m)].data(), shape.data(), &d);
+    out.push_back(d);
+  }
+  return out;
+}
+
 // Solves one run; p and shape hold the start and the result. Samples in [ta, tb].
 // pause: the end-inspiratory pause is fitted (else held at shape's value).
 // Returns the final cost, or infinity when the solution is not usable.
@@ -188,9 +215,17 @@ double solve(const std::vector<VolumeSample>& curve, double ta, double tb, doubl
                                nullptr, p[j].data(), &run[q]);
   }
   // Unused slots held.
+  const bool cosine_fall = shape[kFall] > 0.5;
+  if (!cosine_fall)
+    problem.SetManifold(p[0].data(), new ceres::SubsetManifold(kSlots, {kLogTail}));
+  else {
+    problem.SetParameterLowerBound(p[0].data(), kLogTail, std::log(0.01));
+    problem.SetParameterUpperBound(p[0].data(), kLogTail, std::log(20 * (p[1][kT0] - p[0][kT0])));
+  }
   for (int j = 1; j <= m; ++j) {
     const std::vector<int> fixed =
-        j == m ? std::vector<int>{kLogTi, kRise, kAsymptote, kLogTau} : std::vector<int>{kSlope};
+        j == m ? std::vector<int>{kLogTi, kRise, kAsymptote, kLogTau, kLogTail}
+               : std::vector<int>{kSlope, kLogTail};
     problem.SetManifold(p[j].data(), new ceres::SubsetManifold(kSlots, fixed));
   }
   // Each onset (and the closing trough) stays within 0.3 of its breath's
@@ -220,7 +255,7 @@ double solve(const std::vector<VolumeSample>& curve, double ta, double tb, doubl
   const bool kappa_free = o.flow == FlowProfile::Auto || o.flow == FlowProfile::Decelerating;
   // A pause is a ventilator's: its flow is constant or decelerating, not sinusoidal.
   const bool mix_free = o.flow == FlowProfile::Auto && !pause;
-  std::vector<int> held;
+  std::vector<int> held{kFall};  // the expiration's kind is chosen between solves
   if (!kappa_free) held.push_back(kKappa);
   if (!mix_free) held.push_back(kMix);
   if (!pause) held.push_back(kPause);
@@ -266,14 +301,14 @@ double solve(const std::vector<VolumeSample>& curve, double ta, double tb, doubl
 // own window, the run's flow shape the most common of theirs (with the given
 // pause share), the last trough by a scan.
 void start_run(const std::vector<VolumeSample>& curve, const std::vector<BreathGuess>& guesses,
-               size_t first_guess, int m, double dt, double pause, const BreathFitOptions& o,
-               Params& p, Shape& shape) {
+               size_t first_guess, int m, double dt, double pause, bool cosine_fall,
+               const BreathFitOptions& o, Params& p, Shape& shape) {
   p.assign(m + 1, {});
   std::vector<Shape> shapes;
   for (int j = 0; j < m; ++j) {
     const BreathGuess& g = guesses[first_guess + j];
-    const GridStart gs =
-        grid_start(curve, g, j > 0 ? &guesses[first_guess + j - 1] : nullptr, dt, o.flow, pause);
+    const GridStart gs = grid_start(curve, g, j > 0 ? &guesses[first_guess + j - 1] : nullptr, dt,
+                                    o.flow, pause, cosine_fall);
     auto& q = p[j];
     q.fill(0);
     if (gs.ok) {
@@ -289,11 +324,12 @@ void start_run(const std::vector<VolumeSample>& curve, const std::vector<BreathG
       q[kLogTi] = std::log(std::max(1e-3, g.t_peak_s - g.t_start_s));
       q[kLevel] = g.v_start;
       q[kRise] = g.v_peak - g.v_start;
-      q[kLogTau] = std::log(std::max(1e-3, g.t_end_s - g.t_peak_s) / 3);  // 95 % done
+      // 95 % done (an exponential), or done (a cosine fall), by the guessed end
+      q[kLogTau] = std::log(std::max(1e-3, g.t_end_s - g.t_peak_s) / (cosine_fall ? 1 : 3));
       q[kAsymptote] = g.v_end - 0.05 * (g.v_peak - g.v_end);
     }
   }
-  shape = {0, o.flow == FlowProfile::Sinusoidal ? 1.0 : 0.0, pause};
+  shape = {0, o.flow == FlowProfile::Sinusoidal ? 1.0 : 0.0, pause, cosine_fall ? 1.0 : 0.0};
   if (o.flow != FlowProfile::Sinusoidal) {
     size_t votes = 0;
     for (const Shape& a : shapes) {
@@ -304,8 +340,11 @@ void start_run(const std::vector<VolumeSample>& curve, const std::vector<BreathG
     if (o.flow != FlowProfile::Constant) shape[kKappa] = std::max(shape[kKappa], 0.05);
   }
   const BreathGuess& last = guesses[first_guess + m - 1];
-  // The previous expiration's tail: towards just below the first onset's level.
-  p[0][kSlope] = p[0][kLevel] - 0.05 * std::abs(p[0][kRise]);
+  // The previous expiration's tail: towards just below the first onset's
+  // level, or (a cosine fall) from a peak like the first breath's.
+  p[0][kSlope] =
+      cosine_fall ? p[0][kLevel] + p[0][kRise] : p[0][kLevel] - 0.05 * std::abs(p[0][kRise]);
+  p[0][kLogTail] = p[0][kLogTau];
   // The last trough: where the last breath's started expiration, then the
   // next inspiration (as its own), fit the samples best, by a scan.
   p[m].fill(0);
@@ -388,7 +427,7 @@ std::vector<FittedBreath> fit_breaths(const std::vector<VolumeSample>& curve,
     const int m = static_cast<int>(run.count);
     Params p;
     Shape shape;
-    start_run(curve, guesses, run.first, m, dt, 0, o, p, shape);
+    start_run(curve, guesses, run.first, m, dt, 0, false, o, p, shape);
     const BreathGuess& last = guesses[run.first + m - 1];
     // The samples fitted: a quarter of an inspiration before the first onset
     // and after the last trough (fixed, so that the objective compares).
@@ -406,19 +445,54 @@ std::vector<FittedBreath> fit_breaths(const std::vector<VolumeSample>& curve,
     // the free shape fits better by more than its two parameters' worth
     // (Akaike: the cost falls by more than 2). (The free solve can also stop
     // at the bound w = 1, where κ does nothing, short of that shape's best.)
+    // The run solved again with sinusoidal inspiration, from its own start,
+    // with the passive or the cosine expiration.
+    BreathFitOptions o_sin = o;
+    o_sin.flow = FlowProfile::Sinusoidal;
+    const auto solve_sinusoidal = [&](bool cosine_fall, Params& q, Shape& q_shape) {
+      start_run(curve, guesses, run.first, m, dt, 0, cosine_fall, o_sin, q, q_shape);
+      return solve(curve, ta, tb, sigma, q, q_shape, o_sin, false);
+    };
     if (o.flow == FlowProfile::Auto && shape[kMix] >= 0.5) {
-      BreathFitOptions o_sin = o;
-      o_sin.flow = FlowProfile::Sinusoidal;
       Params p_sin;
       Shape shape_sin;
-      start_run(curve, guesses, run.first, m, dt, 0, o_sin, p_sin, shape_sin);
-      const double c = solve(curve, ta, tb, sigma, p_sin, shape_sin, o_sin, false);
+      const double c = solve_sinusoidal(false, p_sin, shape_sin);
       if (c <= cost + 2) cost = c, p.swap(p_sin), shape = shape_sin, sinusoidal_kept = true;
     }
-    if (o.flow != FlowProfile::Sinusoidal) {
+    // Expiration that is not passive: a raised-cosine fall, whose flow starts
+    // at zero (inspiratory muscles braking it, a crank-driven phantom, a
+    // sinusoidal belt curve). An exponential from the peak starts at its
+    // largest flow; fitted to such a fall it puts the peak where the fall is
+    // already steep (IT +0.25–0.5 s, Vt +5–10 % at 10–50 mL noise on 500 mL).
+    // A ventilator's expiration is passive, so this is tried only where the
+    // flow is not a ventilator's (w ≥ 0.5: sinusoidal inspiration). The two
+    // kinds are not nested and have as many parameters: the cosine is taken
+    // when Vuong's test says it fits the run's samples better consistently,
+    // not by the few samples of an artefact; the passive kind, the
+    // physiology's default, stays otherwise.
+    bool cosine_kept = false;
+    const auto [first_sample, end_sample] = samples_within(curve, ta, tb);
+    const double one_parameter = 0.5 * std::log(std::max<double>(2, end_sample - first_sample));
+    if ((o.flow == FlowProfile::Auto || o.flow == FlowProfile::Sinusoidal) && shape[kMix] >= 0.5) {
+      Params p_cos;
+      Shape shape_cos;
+      const double c = solve_sinusoidal(true, p_cos, shape_cos);
+      // Only a model that explains the run can be told from the other by its
+      // fit: where a movement or an artefact leaves both far above the noise
+      // (χ² per sample 3 with a movement in the run), the one that absorbs
+      // more of it wins for that reason alone. So the cosine fall must leave
+      // noise-like residuals, χ² per sample at most 1.5 (rms 1.22 σ: the
+      // per-sample σ is itself an estimate).
+      const bool explains = 2 * c <= kMaxChi2PerSample * (end_sample - first_sample);
+      const double z = vuong_z(residuals_within(curve, ta, tb, sigma, p, shape),
+                               residuals_within(curve, ta, tb, sigma, p_cos, shape_cos));
+      const bool better = z > kMinVuongZ;
+      if (explains && better) cost = c, p.swap(p_cos), shape = shape_cos, cosine_kept = true;
+    }
+    if (o.flow != FlowProfile::Sinusoidal && !cosine_kept) {
       Params p_paused;
       Shape shape_paused;
-      start_run(curve, guesses, run.first, m, dt, kStartPause, o, p_paused, shape_paused);
+      start_run(curve, guesses, run.first, m, dt, kStartPause, false, o, p_paused, shape_paused);
       const double c = solve(curve, ta, tb, sigma, p_paused, shape_paused, o, true);
       // A pause shorter than a sample gap is no pause the samples showed.
       std::vector<double> ti;
@@ -432,8 +506,7 @@ std::vector<FittedBreath> fit_breaths(const std::vector<VolumeSample>& curve,
       // parameters' (Akaike's 2, as above). Akaike's 1 for the pause let noise
       // settle in spurious plateaus: a separate basin, searched on purpose,
       // is found more often than a nested parameter's chance would say.
-      const auto [first, end] = samples_within(curve, ta, tb);
-      const double pause_worth = 0.5 * std::log(std::max<double>(2, end - first));
+      const double pause_worth = one_parameter;
       const double bar = sinusoidal_kept ? std::min(cost_free, cost - 2) : cost_free;
       if (seen && c < bar - pause_worth) cost = c, p.swap(p_paused), shape = shape_paused;
     }
@@ -450,6 +523,7 @@ std::vector<FittedBreath> fit_breaths(const std::vector<VolumeSample>& curve,
       f.kappa = shape[kKappa];
       f.sinusoidal_share = shape[kMix];
       f.pause_share = shape[kPause];
+      f.cosine_fall = shape[kFall] > 0.5;
       int n = 0;
       const double ss = sum_squares_between(curve, p, shape, j, &n);
       f.fit_rms_ml = n > 0 ? std::sqrt(ss / n) : 0;

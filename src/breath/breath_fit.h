@@ -21,6 +21,12 @@
 /// The run may end each inspiration with a pause (a ventilator's setting): g
 /// over the first 1 − π of ti, the volume held for the rest; IT = ti includes
 /// it. π has a prior towards none and its own start (docs/breath.md).
+/// Expiration that is not passive, whose flow starts at zero (braked by the
+/// inspiratory muscles, a crank-driven phantom, a belt's sinusoid), is the
+/// other kind the model holds: V = E + (L + A − E)·(1 + cos(π·s/te))/2 over a
+/// duration te (then E held), tried where the inspiratory flow is not a
+/// ventilator's and kept when it fits better by more than one parameter's
+/// worth (BIC's ½ ln n).
 /// Before the run's first onset the curve is the previous expiration's tail
 /// (the first breath's τ); after its last trough, the next inspiration's start
 /// (the last breath's ti, the run's shape). Each breath's least squares is
@@ -94,10 +100,11 @@ struct BreathGuess {
 struct FittedBreath {
   double t_start_s = 0, t_peak_s = 0, t_end_s = 0;
   double insp_ml = 0, exp_ml = 0;
-  double tau_s = 0;             ///< the expiratory time constant
+  double tau_s = 0;             ///< the expiratory time constant τ, or the cosine fall's duration
   double kappa = 0;             ///< the run's flow decay κ over an inspiration
   double sinusoidal_share = 0;  ///< the run's w: 0 exponential-family flow, 1 sinusoidal
   double pause_share = 0;       ///< the run's π: the end-inspiratory pause's share of IT
+  bool cosine_fall = false;     ///< the run's expiration: a raised-cosine fall, not passive
   double fit_rms_ml = 0;        ///< rms of the samples about the model over [t_start, t_end)
   bool ok = false;              ///< false: failed or not trusted; keep the local fits
 };

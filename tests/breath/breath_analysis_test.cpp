@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <random>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -113,6 +114,37 @@ TEST(BreathAnalysis, SinusoidalCurveGivesItsAmplitudeAndHalfPeriods) {
     EXPECT_NEAR(*r.vt_ml, 500, 5) << period;  // was 416–423 with every trough late
     EXPECT_NEAR(*r.it_s, period / 2, 0.02 * period) << period;
     EXPECT_NEAR(*r.rr_bpm, 60 / period, 0.01) << period;
+  }
+}
+
+// The same phantom in noise (σ 10 mL on 500 mL), with the whole-breath fit:
+// its expiration, a half cosine whose flow starts at zero, is held by the
+// model's cosine fall, so Vt and IT stay near right. With the passive
+// (exponential) expiration alone the fit put every peak where the fall is
+// already steep: Vt +5 to +10 %, IT +0.25 to +0.45 s (docs/breath.md).
+TEST(BreathAnalysis, SinusoidalCurveInNoiseWithTheBreathFit) {
+  std::mt19937 rng(11);
+  std::normal_distribution<double> noise(0, 10);
+  struct Case {
+    double period, share, fps;  // share: the inspiration's share of the period
+  };
+  for (const Case& k : {Case{3, 0.4, 15}, Case{3, 0.5, 30}, Case{5, 0.4, 30}, Case{5, 0.5, 15}}) {
+    std::vector<VolumeSample> c;
+    for (double t = 0.013; t < 60; t += 1 / k.fps) {
+      const double x = std::fmod(t, k.period) / k.period;
+      const double v = x < k.share ? 1 - std::cos(M_PI * x / k.share)
+                                   : 1 + std::cos(M_PI * (x - k.share) / (1 - k.share));
+      c.push_back({t, 1000 + 250 * v + noise(rng)});
+    }
+    const BreathSummary r = analyse_breaths(c);
+    const std::string what = "period " + std::to_string(k.period) + ", share " +
+                             std::to_string(k.share) + ", " + std::to_string(k.fps) + " fps";
+    ASSERT_TRUE(r.vt_ml && r.it_s) << what;
+    // Measured: within 0.3 % and 0.02 s but for period 3, share 0.5, 30 fps:
+    // 492.9 mL, IT 1.457 s, all from the first breath, whose trough the
+    // local fits placed 0.56 s late on the flat bottom (417 mL, IT 0.88 s).
+    EXPECT_NEAR(*r.vt_ml, 500, 7.5) << what;
+    EXPECT_NEAR(*r.it_s, k.share * k.period, 0.05) << what;
   }
 }
 

@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include "breath/detail/vuong.h"
 #include "curves.h"
 #include "sim/breathing.h"
 
@@ -41,13 +42,14 @@ std::vector<BreathGuess> guesses(const sim::BreathingCurve& c, double a, double 
 }
 
 void expect_exact(const sim::BreathingCurve& c, double fps, bool sinusoidal,
-                  const std::string& what, FlowProfile flow = FlowProfile::Auto) {
+                  const std::string& what, FlowProfile flow = FlowProfile::Auto,
+                  bool cosine_fall = false, double sigma = 0.01) {
   const auto curve = sample(c, 30, fps, 0, 1);
   const auto g = guesses(c, 1, 29, fps, 7);
   ASSERT_GE(g.size(), 4u) << what;
   BreathFitOptions o;
   o.flow = flow;
-  const auto f = fit_breaths(curve, g, 0.01, o);
+  const auto f = fit_breaths(curve, g, sigma, o);
   ASSERT_EQ(f.size(), g.size());
   size_t k = 0;
   for (const auto& br : c.breaths()) {
@@ -56,15 +58,21 @@ void expect_exact(const sim::BreathingCurve& c, double fps, bool sinusoidal,
     ASSERT_TRUE(x.ok) << what << " breath " << k;
     EXPECT_NEAR(x.sinusoidal_share, sinusoidal ? 1 : 0, 1e-3) << what << " breath " << k;
     EXPECT_EQ(x.pause_share, 0) << what << " breath " << k;  // no pause taken where there is none
+    EXPECT_EQ(x.cosine_fall, cosine_fall) << what << " breath " << k;
     EXPECT_NEAR(x.t_start_s, br.t_start_s, 1e-3) << what << " breath " << k;
     EXPECT_NEAR(x.t_peak_s, br.t_peak_s(), 1e-3) << what << " breath " << k;
     // The run's last trough is fitted against the start of a breath the run
     // does not hold, modelled with the last breath's IT: exact for the
-    // ventilators, within 10 ms for spontaneous breaths (IT CV 8 %).
-    EXPECT_NEAR(x.t_end_s, br.t_end_s(), k == g.size() ? 0.01 : 1e-3) << what << " breath " << k;
+    // ventilators, within 10 ms for spontaneous breaths (IT CV 8 %), 20 ms
+    // where that trough is the flat meeting of a cosine fall and a rise.
+    EXPECT_NEAR(x.t_end_s, br.t_end_s(), k == g.size() ? (cosine_fall ? 0.02 : 0.01) : 1e-3)
+        << what << " breath " << k;
     EXPECT_NEAR(x.insp_ml, br.vt_ml, 1e-3 * br.vt_ml) << what << " breath " << k;
     EXPECT_NEAR(x.exp_ml, br.vt_ml, 1e-3 * br.vt_ml) << what << " breath " << k;
-    EXPECT_NEAR(x.tau_s, br.tau_s, 0.02 * br.tau_s) << what << " breath " << k;
+    // τ, or the cosine fall's duration (the whole expiration)
+    const double tau = cosine_fall ? br.te_s : br.tau_s;
+    if (!cosine_fall || k < g.size())
+      EXPECT_NEAR(x.tau_s, tau, 0.02 * tau) << what << " breath " << k;
     EXPECT_LT(x.fit_rms_ml, 1e-3 * br.vt_ml) << what << " breath " << k;
   }
 }
@@ -73,7 +81,7 @@ void expect_exact(const sim::BreathingCurve& c, double fps, bool sinusoidal,
 // relative Vt error and IT error (s) over the breaths the fit trusts.
 struct FitErrors {
   double vt = 0, it = 0;
-  int n = 0;
+  int n = 0, cosine = 0;  // breaths the fit trusts; of them, fitted with a cosine fall
 };
 FitErrors fit_errors(const sim::BreathingCurve& c, double fps, double noise, unsigned seed) {
   const auto curve = sample(c, 60, fps, noise, seed);
@@ -86,6 +94,7 @@ FitErrors fit_errors(const sim::BreathingCurve& c, double fps, double noise, uns
     const FittedBreath& x = f[k++];
     if (!x.ok) continue;
     e.vt += x.insp_ml / br.vt_ml - 1, e.it += (x.t_peak_s - x.t_start_s) - br.ti_s, ++e.n;
+    e.cosine += x.cosine_fall;
   }
   if (e.n > 0) e.vt /= e.n, e.it /= e.n;
   return e;
@@ -125,6 +134,22 @@ TEST(BreathFit, SpontaneousExact) {
   for (double fps : {30.0, 7.0})
     expect_exact(sim::BreathingCurve::spontaneous(s, 32, 3), fps, true,
                  "spontaneous " + std::to_string(fps) + " fps");
+}
+
+// Expiration as a half cosine (flow rising from zero: braked, or a
+// crank-driven phantom), breath-to-breath variation as in quiet breathing:
+// the model holds it, so the fit is exact; an exponential fitted to it
+// put the peak where the fall is already steep. The cosine is kept only where
+// it explains the run (χ² per sample ≤ 1.5); the run's last trough meets a
+// next inspiration modelled with the last breath's IT, inexact by design, and
+// at 7 fps that alone is 0.025 mL rms: the stated noise σ here is 0.1 mL.
+TEST(BreathFit, CosineFallExact) {
+  sim::SpontaneousSettings s;
+  s.rr_bpm = 15, s.vt_ml = 400, s.it_s = 1.6;
+  s.expiration = sim::Expiration::HalfCosine;
+  for (double fps : {30.0, 7.0})
+    expect_exact(sim::BreathingCurve::spontaneous(s, 32, 3), fps, true,
+                 "cosine fall " + std::to_string(fps) + " fps", FlowProfile::Auto, true, 0.1);
 }
 
 // A ventilator's end-inspiratory pause (0.3 s of a 1.0 s inspiration): the
@@ -232,6 +257,54 @@ TEST(BreathFit, PauseFoundInNoiseAtSevenFps) {
   // The rest is noise: on some runs a flow shape without a pause fits as well.
   EXPECT_LT(std::abs(vt_err / runs), 0.06);
   EXPECT_LT(std::abs(it_err / runs), 0.08);
+}
+
+// A sinusoidal phantom (500 mL, 15 /min, IT 1.6 s, no variation) in noise,
+// SNR 10 and 20, at 15 and 30 fps: its breaths are fitted with the cosine
+// fall, and their Vt and IT are unbiased. With only the passive expiration
+// in the model: Vt +5 to +10 %, IT +0.25 to +0.5 s (docs/breath.md).
+// Passive spontaneous breaths in the same noise keep the exponential.
+TEST(BreathFit, CosineFallInNoise) {
+  sim::SpontaneousSettings s;
+  s.rr_bpm = 15, s.vt_ml = 500, s.it_s = 1.6;
+  s.rr_cv = s.it_cv = s.vt_cv = 0;
+  s.expiration = sim::Expiration::HalfCosine;
+  sim::SpontaneousSettings passive = s;
+  passive.expiration = sim::Expiration::Passive;
+  passive.tau_s = 0.6;
+  passive.rr_cv = 0.1, passive.it_cv = 0.08, passive.vt_cv = 0.12;
+  for (double fps : {15.0, 30.0})
+    for (double snr : {10.0, 20.0})
+      for (unsigned seed = 1; seed <= 2; ++seed) {
+        const std::string what = std::to_string(fps) + " fps, SNR " + std::to_string(snr) +
+                                 ", seed " + std::to_string(seed);
+        const FitErrors e =
+            fit_errors(sim::BreathingCurve::spontaneous(s, 62, seed), fps, s.vt_ml / snr, seed);
+        ASSERT_GE(e.n, 10) << what;
+        EXPECT_EQ(e.cosine, e.n) << what;
+        EXPECT_LT(std::abs(e.vt), 0.02) << what;
+        // The smooth corners of a cosine place each breath's onset and peak
+        // less tightly than a ventilator's: at 15 fps, SNR 10, runs' mean IT
+        // came out −0.040, +0.040 and −0.044 s, seeds 1–3 (at 30 fps, SNR 10: within
+        // 0.007 s; SNR 20: 0.022 s at 15 fps, 0.002 s at 30).
+        EXPECT_LT(std::abs(e.it), fps < 20 && snr < 15 ? 0.06 : 0.03) << what;
+        const FitErrors p = fit_errors(sim::BreathingCurve::spontaneous(passive, 62, seed), fps,
+                                       passive.vt_ml / snr, seed);
+        ASSERT_GE(p.n, 10) << what;
+        EXPECT_EQ(p.cosine, 0) << what;
+      }
+}
+
+// Vuong's z against its closed form: per-sample log-likelihood ratios
+// d = ½(a² − b²) of 0.5, 1.5, 2.5 and 3.5 (mean 2, SD √1.25) give
+// 4 · 2 / (√4 · √1.25) = 3.578; the models swapped, its negative; equal
+// fits, 0; every sample equally better, beyond doubt.
+TEST(Vuong, ClosedForm) {
+  const std::vector<double> a{1, std::sqrt(3.0), std::sqrt(5.0), std::sqrt(7.0)}, b(4, 0.0);
+  EXPECT_NEAR(detail::vuong_z(a, b), 8 / (2 * std::sqrt(1.25)), 1e-12);
+  EXPECT_NEAR(detail::vuong_z(b, a), -8 / (2 * std::sqrt(1.25)), 1e-12);
+  EXPECT_EQ(detail::vuong_z(a, a), 0);
+  EXPECT_EQ(detail::vuong_z(std::vector<double>(5, 1.0), std::vector<double>(5, 0.0)), HUGE_VAL);
 }
 
 // Off, nothing is fitted.

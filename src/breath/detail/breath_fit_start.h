@@ -18,14 +18,17 @@ namespace breathcam::detail {
 // fine one around its best.
 struct GridStart {
   double t0 = 0, ti = 0, tau = 0, level = 0, rise = 0, asymptote = 0, sse = 0;
-  Shape shape{0, 0, 0};
+  Shape shape{0, 0, 0, 0};
   bool ok = false;
 };
 
 /// g: the breath's guess, prev: the previous breath of its run (or null);
 /// dt: the curve's median sampling interval (s); pause: the end-inspiratory
-/// pause's share of the inspiratory time in every shape tried.
+/// pause's share of the inspiratory time in every shape tried; cosine_fall:
+/// expiration as a raised-cosine fall (kFall), its duration on a ladder of the
+/// breath's period, instead of the exponential's τ.
 GridStart grid_start(const std::vector<VolumeSample>& curve, const BreathGuess& g,
-                     const BreathGuess* prev, double dt, FlowProfile flow, double pause = 0);
+                     const BreathGuess* prev, double dt, FlowProfile flow, double pause = 0,
+                     bool cosine_fall = false);
 
 }  // namespace breathcam::detail

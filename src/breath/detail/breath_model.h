@@ -9,13 +9,18 @@ namespace breathcam::detail {
 
 // One segment's parameters. Breath segments use all but kSlope, except the
 // run's first, whose kSlope is the asymptote of the previous expiration's
-// tail before its onset; the run's closing segment (after its last trough)
+// tail before its onset (and, for a raised-cosine fall, kLogTail that fall's
+// duration; held otherwise); the run's closing segment (after its last trough)
 // uses kT0, kLevel and kSlope, the next inspiration's rise.
-enum Slot { kT0, kLogTi, kLevel, kRise, kAsymptote, kLogTau, kSlope, kSlots };
+enum Slot { kT0, kLogTi, kLevel, kRise, kAsymptote, kLogTau, kSlope, kLogTail, kSlots };
 // The run's inspiratory flow profile: g = (1 − w)·decaying(κ) + w·sinusoidal,
 // over the first 1 − π of the inspiratory time; the last π of it is an
 // end-inspiratory pause (no flow, the volume held): a ventilator's setting.
-enum ShapeSlot { kKappa, kMix, kPause, kShapeSlots };
+// kFall, held in every solve, chooses the expiration: 0 passive (exponential
+// with time constant τ, its flow largest at the start), 1 a raised-cosine
+// fall over a duration te in the kLogTau slot, then the level held (its flow
+// starts and ends at zero: braked or driven expiration, a crank-driven phantom).
+enum ShapeSlot { kKappa, kMix, kPause, kFall, kShapeSlots };
 
 // (1 − e^(−κx)) / (1 − e^(−κ)), with its κ → 0 limit x (series below 1e-4).
 template <typename T>
@@ -47,14 +52,27 @@ T breath_value(const T* p, const T* shape, const T& t) {
   using std::max;
   // x ≥ 0: a time before the onset (the solver trying onsets) is the onset's level.
   if (s < ti) return p[kLevel] + p[kRise] * inspiratory_shape(max(s / ti, T(0)), shape);
-  return p[kAsymptote] + (p[kLevel] + p[kRise] - p[kAsymptote]) * exp(-(s - ti) / exp(p[kLogTau]));
+  const T peak = p[kLevel] + p[kRise];
+  if (shape[kFall] > T(0.5)) {
+    using std::min;
+    const T x = min((s - ti) / exp(p[kLogTau]), T(1));
+    return p[kAsymptote] + (peak - p[kAsymptote]) * (T(1) - sinusoidal(x));
+  }
+  return p[kAsymptote] + (peak - p[kAsymptote]) * exp(-(s - ti) / exp(p[kLogTau]));
 }
 
 // Before the run's first onset: the previous expiration's tail, with the
-// first breath's τ, towards the asymptote held in its kSlope slot.
+// first breath's τ, towards the asymptote held in its kSlope slot; for a
+// raised-cosine fall, a fall of its own duration (kLogTail: the previous
+// breath's, not the first's) ending at the onset, from the level in kSlope.
 template <typename T>
-T before_run(const T* first, const T& t) {
+T before_run(const T* first, const T* shape, const T& t) {
   using std::exp;
+  if (shape[kFall] > T(0.5)) {
+    using std::min;
+    const T x = min((first[kT0] - t) / exp(first[kLogTail]), T(1));
+    return first[kLevel] + (first[kSlope] - first[kLevel]) * sinusoidal(x);
+  }
   return first[kSlope] +
          (first[kLevel] - first[kSlope]) * exp((first[kT0] - t) / exp(first[kLogTau]));
 }

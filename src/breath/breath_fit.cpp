@@ -124,19 +124,25 @@ samples_within(const std::vector<VolumeSample>& curve, double ta, double tb) {
   return {a, b};
 }
 
+// Sample s's residual (in units of sigma) in segment k of the run's model p,
+// as the solve evaluates it (taps may reach the neighbours).
+double residual_at(const VolumeSample& s, int k, const Params& p, const Shape& shape,
+                   double sigma) {
+  const int m = static_cast<int>(p.size()) - 1;
+  const SampleResidual r{k, m, s.t_s, s.volume_ml, sigma, s.taps};
+  double d = 0;
+  r(p[std::max(k - 1, 0)].data(), p[k].data(), p[std::min(k + 1, m)].data(), shape.data(), &d);
+  return d;
+}
+
 double sum_squares_between(const std::vector<VolumeSample>& curve, const Params& p,
                            const Shape& shape, int k, int* count) {
   double ss = 0;
   int n = 0;
-  const int m = static_cast<int>(p.size()) - 1;
   const auto [first, end] = samples_within(curve, p[k][kT0], p[k + 1][kT0]);
   for (auto it = first; it != end; ++it) {
-    const VolumeSample& s = *it;
-    if (s.t_s >= p[k + 1][kT0]) continue;
-    // The model as the solve evaluates it (taps may reach the neighbours).
-    const SampleResidual r{k, m, s.t_s, s.volume_ml, 1.0, s.taps};
-    double d = 0;
-    r(p[std::max(k - 1, 0)].data(), p[k].data(), p[k + 1].data(), shape.data(), &d);
+    if (it->t_s >= p[k + 1][kT0]) continue;
+    const double d = residual_at(*it, k, p, shape, 1.0);
     ss += d * d;
     ++n;
   }
@@ -153,12 +159,8 @@ std::vector<double> residuals_within(const std::vector<VolumeSample>& curve, dou
   const auto [first, end] = samples_within(curve, ta, tb);
   int k = 0;
   for (auto it = first; it != end; ++it) {
-    const VolumeSample& s = *it;
-    while (k < m && s.t_s >= p[k + 1][kT0]) ++k;
-    const SampleResidual r{k, m, s.t_s, s.volume_ml, sigma, s.taps};
-    double d = 0;
-    r(p[std::max(k - 1, 0)].data(), p[k].data(), p[std::min(k + 1, m)].data(), shape.data(), &d);
-    out.push_back(d);
+    while (k < m && it->t_s >= p[k + 1][kT0]) ++k;
+    out.push_back(residual_at(*it, k, p, shape, sigma));
   }
   return out;
 }
@@ -472,7 +474,7 @@ std::vector<FittedBreath> fit_breaths(const std::vector<VolumeSample>& curve,
     // physiology's default, stays otherwise.
     bool cosine_kept = false;
     const auto [first_sample, end_sample] = samples_within(curve, ta, tb);
-    const double one_parameter = 0.5 * std::log(std::max<double>(2, end_sample - first_sample));
+    const double samples = static_cast<double>(end_sample - first_sample);
     if ((o.flow == FlowProfile::Auto || o.flow == FlowProfile::Sinusoidal) && shape[kMix] >= 0.5) {
       Params p_cos;
       Shape shape_cos;
@@ -483,7 +485,7 @@ std::vector<FittedBreath> fit_breaths(const std::vector<VolumeSample>& curve,
       // more of it wins for that reason alone. So the cosine fall must leave
       // noise-like residuals, χ² per sample at most 1.5 (rms 1.22 σ: the
       // per-sample σ is itself an estimate).
-      const bool explains = 2 * c <= kMaxChi2PerSample * (end_sample - first_sample);
+      const bool explains = 2 * c <= kMaxChi2PerSample * samples;
       const double z = vuong_z(residuals_within(curve, ta, tb, sigma, p, shape),
                                residuals_within(curve, ta, tb, sigma, p_cos, shape_cos));
       const bool better = z > kMinVuongZ;
@@ -506,7 +508,7 @@ std::vector<FittedBreath> fit_breaths(const std::vector<VolumeSample>& curve,
       // parameters' (Akaike's 2, as above). Akaike's 1 for the pause let noise
       // settle in spurious plateaus: a separate basin, searched on purpose,
       // is found more often than a nested parameter's chance would say.
-      const double pause_worth = one_parameter;
+      const double pause_worth = 0.5 * std::log(std::max(2.0, samples));
       const double bar = sinusoidal_kept ? std::min(cost_free, cost - 2) : cost_free;
       if (seen && c < bar - pause_worth) cost = c, p.swap(p_paused), shape = shape_paused;
     }

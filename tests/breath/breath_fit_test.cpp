@@ -71,8 +71,7 @@ void expect_exact(const sim::BreathingCurve& c, double fps, bool sinusoidal,
     EXPECT_NEAR(x.exp_ml, br.vt_ml, 1e-3 * br.vt_ml) << what << " breath " << k;
     // τ, or the cosine fall's duration (the whole expiration)
     const double tau = cosine_fall ? br.te_s : br.tau_s;
-    if (!cosine_fall || k < g.size())
-      EXPECT_NEAR(x.tau_s, tau, 0.02 * tau) << what << " breath " << k;
+    EXPECT_NEAR(x.tau_s, tau, 0.02 * tau) << what << " breath " << k;
     EXPECT_LT(x.fit_rms_ml, 1e-3 * br.vt_ml) << what << " breath " << k;
   }
 }

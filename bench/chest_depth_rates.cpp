@@ -8,7 +8,9 @@
 //
 // --verbose prints each wrong or null curve's rate, spectrum and warnings.
 //
-// usage: chest_depth_rates [--seeds N] [--distances 1,2,2.5,3] [--no-breathing] [--verbose]
+// --invert analyses the raw depth (inspiration down), as a user who forgets `analyse --invert`.
+// usage: chest_depth_rates [--seeds N] [--distances 1,2,2.5,3] [--no-breathing] [--invert]
+//        [--verbose]
 #include <unsupported/Eigen/FFT>
 
 #include <cmath>
@@ -51,7 +53,7 @@ double plain_periodogram_bpm(const std::vector<VolumeSample>& c) {
 int main(int argc, char** argv) {
   int seeds = 20;
   std::vector<double> distances = {1, 2, 2.5, 3};
-  bool breathing = true, verbose = false;
+  bool breathing = true, verbose = false, invert = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--seeds" && i + 1 < argc) {
@@ -64,17 +66,20 @@ int main(int argc, char** argv) {
       breathing = false;
     } else if (a == "--verbose") {
       verbose = true;
+    } else if (a == "--invert") {
+      invert = true;
     } else {
       std::fprintf(stderr,
                    "usage: chest_depth_rates [--seeds N] [--distances 1,2,2.5,3] "
-                   "[--no-breathing] [--verbose]\n");
+                   "[--no-breathing] [--invert] [--verbose]\n");
       return a == "--help" ? 0 : 2;
     }
   }
   std::printf(
       "Chest-depth curves (sim::chest_depth_curve defaults), 10 and 15 /min × %d seeds "
-      "per distance%s.\n\n",
-      seeds, breathing ? "" : ", no breathing (Vt 1 µL): every rate given is wrong");
+      "per distance%s%s.\n\n",
+      seeds, breathing ? "" : ", no breathing (Vt 1 µL): every rate given is wrong",
+      invert ? ", sign inverted (raw depth)" : "");
   std::printf(
       "| distance | per-sample SNR | right (±1 /min) | wrong | null | plain periodogram right |\n");
   std::printf("|---|---|---|---|---|---|\n");
@@ -88,7 +93,9 @@ int main(int argc, char** argv) {
         o.rr_bpm = rr;
         if (!breathing) o.vt_ml = 1e-3;
         o.seed = static_cast<uint64_t>(7000 + 10 * s + (rr == 10 ? 1 : 2) + 1000 * d);
-        const sim::ChestDepthCurve r = sim::chest_depth_curve(o);
+        sim::ChestDepthCurve r = sim::chest_depth_curve(o);
+        if (invert)
+          for (VolumeSample& v : r.curve) v.volume_ml = -v.volume_ml;
         const double truth = r.true_rate_bpm();
         const BreathSummary b = analyse_breaths(r.curve);
         snr += r.snr() / (2 * seeds);

@@ -114,16 +114,6 @@ struct NoPause {
   }
 };
 
-// The samples with ta ≤ t ≤ tb (curve in time order).
-std::pair<std::vector<VolumeSample>::const_iterator, std::vector<VolumeSample>::const_iterator>
-samples_within(const std::vector<VolumeSample>& curve, double ta, double tb) {
-  const auto by_time = [](const VolumeSample& a, double t) { return a.t_s < t; };
-  const auto a = std::lower_bound(curve.begin(), curve.end(), ta, by_time);
-  const auto b = std::upper_bound(a, curve.end(), tb,
-                                  [](double t, const VolumeSample& s) { return t < s.t_s; });
-  return {a, b};
-}
-
 // Sample s's residual (in units of sigma) in segment k of the run's model p,
 // as the solve evaluates it (taps may reach the neighbours).
 double residual_at(const VolumeSample& s, int k, const Params& p, const Shape& shape,
@@ -166,10 +156,11 @@ std::vector<double> residuals_within(const std::vector<VolumeSample>& curve, dou
 }
 
 // Solves one run; p and shape hold the start and the result. Samples in [ta, tb].
-// pause: the end-inspiratory pause is fitted (else held at shape's value).
+// pause: the end-inspiratory pause is fitted; brake: the passive
+// expiration's braking β (each else held at shape's value).
 // Returns the final cost, or infinity when the solution is not usable.
 double solve(const std::vector<VolumeSample>& curve, double ta, double tb, double sigma, Params& p,
-             Shape& shape, const BreathFitOptions& o, bool pause) {
+             Shape& shape, const BreathFitOptions& o, bool pause, bool brake = false) {
   const int m = static_cast<int>(p.size()) - 1;
   ceres::Problem::Options po;
   po.cost_function_ownership = ceres::TAKE_OWNERSHIP;
@@ -261,6 +252,7 @@ double solve(const std::vector<VolumeSample>& curve, double ta, double tb, doubl
   if (!kappa_free) held.push_back(kKappa);
   if (!mix_free) held.push_back(kMix);
   if (!pause) held.push_back(kPause);
+  if (!brake) held.push_back(kBrake);
   if (held.size() == kShapeSlots)
     problem.SetParameterBlockConstant(shape.data());
   else if (!held.empty())
@@ -272,6 +264,10 @@ double solve(const std::vector<VolumeSample>& curve, double ta, double tb, doubl
   if (mix_free) {
     problem.SetParameterLowerBound(shape.data(), kMix, 0);
     problem.SetParameterUpperBound(shape.data(), kMix, 1);
+  }
+  if (brake) {  // the release over up to 10 τ (a flow nearly constant for most of the fall)
+    problem.SetParameterLowerBound(shape.data(), kBrake, 0);
+    problem.SetParameterUpperBound(shape.data(), kBrake, 10);
   }
   if (pause) {
     problem.SetParameterLowerBound(shape.data(), kPause, 0);
@@ -297,95 +293,6 @@ double solve(const std::vector<VolumeSample>& curve, double ta, double tb, doubl
   ceres::Solver::Summary summary;
   ceres::Solve(so, &problem, &summary);
   return summary.IsSolutionUsable() ? summary.final_cost : std::numeric_limits<double>::infinity();
-}
-
-// The start of a run's solve: each breath's onset and peak searched on its
-// own window, the run's flow shape the most common of theirs (with the given
-// pause share), the last trough by a scan.
-void start_run(const std::vector<VolumeSample>& curve, const std::vector<BreathGuess>& guesses,
-               size_t first_guess, int m, double dt, double pause, bool cosine_fall,
-               const BreathFitOptions& o, Params& p, Shape& shape) {
-  p.assign(m + 1, {});
-  std::vector<Shape> shapes;
-  for (int j = 0; j < m; ++j) {
-    const BreathGuess& g = guesses[first_guess + j];
-    const GridStart gs = grid_start(curve, g, j > 0 ? &guesses[first_guess + j - 1] : nullptr, dt,
-                                    o.flow, pause, cosine_fall);
-    auto& q = p[j];
-    q.fill(0);
-    if (gs.ok) {
-      q[kT0] = gs.t0;
-      q[kLogTi] = std::log(gs.ti);
-      q[kLevel] = gs.level;
-      q[kRise] = gs.rise;
-      q[kAsymptote] = gs.asymptote;
-      q[kLogTau] = std::log(gs.tau);
-      shapes.push_back(gs.shape);
-    } else {
-      q[kT0] = g.t_start_s;
-      q[kLogTi] = std::log(std::max(1e-3, g.t_peak_s - g.t_start_s));
-      q[kLevel] = g.v_start;
-      q[kRise] = g.v_peak - g.v_start;
-      // 95 % done (an exponential), or done (a cosine fall), by the guessed end
-      q[kLogTau] = std::log(std::max(1e-3, g.t_end_s - g.t_peak_s) / (cosine_fall ? 1 : 3));
-      q[kAsymptote] = g.v_end - 0.05 * (g.v_peak - g.v_end);
-    }
-  }
-  shape = {0, o.flow == FlowProfile::Sinusoidal ? 1.0 : 0.0, pause, cosine_fall ? 1.0 : 0.0};
-  if (o.flow != FlowProfile::Sinusoidal) {
-    size_t votes = 0;
-    for (const Shape& a : shapes) {
-      const size_t c = std::count(shapes.begin(), shapes.end(), a);
-      if (c > votes) votes = c, shape = a;
-    }
-    // Off the bound κ ≥ 0, where a projected first step can leave the basin.
-    if (o.flow != FlowProfile::Constant) shape[kKappa] = std::max(shape[kKappa], 0.05);
-  }
-  const BreathGuess& last = guesses[first_guess + m - 1];
-  // The previous expiration's tail: towards just below the first onset's
-  // level, or (a cosine fall) from a peak like the first breath's.
-  p[0][kSlope] =
-      cosine_fall ? p[0][kLevel] + p[0][kRise] : p[0][kLevel] - 0.05 * std::abs(p[0][kRise]);
-  p[0][kLogTail] = p[0][kLogTau];
-  // The last trough: where the last breath's started expiration, then the
-  // next inspiration (as its own), fit the samples best, by a scan.
-  p[m].fill(0);
-  {
-    const auto& q = p[m - 1];
-    const double ti = std::exp(q[kLogTi]), tp = q[kT0] + ti;
-    const double lo = tp + 0.3 * (last.t_end_s - tp), hi = last.t_end_s + 0.25 * ti;
-    const auto [first, end] = samples_within(curve, tp, hi);
-    double best = std::numeric_limits<double>::infinity();
-    for (double t0 = lo; t0 <= hi; t0 += dt / 4) {
-      const double level = breath_value(q.data(), shape.data(), t0);
-      // The rise, by least squares on the samples after t0 (within the window).
-      double sgy = 0, sgg = 0, ss = 0;
-      for (auto it = first; it != end; ++it) {
-        const VolumeSample& v = *it;
-        if (v.t_s < t0) {
-          const double d = breath_value(q.data(), shape.data(), v.t_s) - v.volume_ml;
-          ss += d * d;
-        } else {
-          const double g = inspiratory_shape(std::min((v.t_s - t0) / ti, 1.0), shape.data());
-          sgy += g * (v.volume_ml - level), sgg += g * g;
-        }
-      }
-      const double rise = sgg > 0 ? sgy / sgg : 0;
-      for (auto it = first; it != end; ++it) {
-        const VolumeSample& v = *it;
-        if (v.t_s < t0) continue;
-        const double g = inspiratory_shape(std::min((v.t_s - t0) / ti, 1.0), shape.data());
-        const double d = level + rise * g - v.volume_ml;
-        ss += d * d;
-      }
-      if (ss < best) best = ss, p[m][kT0] = t0, p[m][kLevel] = level, p[m][kSlope] = rise;
-    }
-    if (!std::isfinite(best)) {
-      p[m][kT0] = last.t_end_s;
-      p[m][kLevel] = last.v_end;
-      p[m][kSlope] = last.v_peak - last.v_end;
-    }
-  }
 }
 
 double median_interval(const std::vector<VolumeSample>& curve) {
@@ -472,25 +379,83 @@ std::vector<FittedBreath> fit_breaths(const std::vector<VolumeSample>& curve,
     // when Vuong's test says it fits the run's samples better consistently,
     // not by the few samples of an artefact; the passive kind, the
     // physiology's default, stays otherwise.
-    bool cosine_kept = false;
+    bool cosine_kept = false, brake_kept = false;
     const auto [first_sample, end_sample] = samples_within(curve, ta, tb);
     const double samples = static_cast<double>(end_sample - first_sample);
-    if ((o.flow == FlowProfile::Auto || o.flow == FlowProfile::Sinusoidal) && shape[kMix] >= 0.5) {
+    // Only a model that explains the run can be told from another by its
+    // fit: where a movement or an artefact leaves both far above the noise
+    // (χ² per sample 3 with a movement in the run), the one that absorbs
+    // more of it wins for that reason alone. So a model taken for its fit
+    // must leave noise-like residuals, χ² per sample at most 1.5 (rms 1.22 σ:
+    // the per-sample σ is itself an estimate).
+    const auto explains = [&](double c) { return 2 * c <= kMaxChi2PerSample * samples; };
+    // A nested parameter's worth by the Bayesian information criterion: the
+    // cost, half the χ², falls by more than ½ ln n (n the run's samples).
+    const double parameter_worth = 0.5 * std::log(std::max(2.0, samples));
+    const bool spontaneous =
+        (o.flow == FlowProfile::Auto || o.flow == FlowProfile::Sinusoidal) && shape[kMix] >= 0.5;
+    if (spontaneous) {
       Params p_cos;
       Shape shape_cos;
-      const double c = solve_sinusoidal(true, p_cos, shape_cos);
-      // Only a model that explains the run can be told from the other by its
-      // fit: where a movement or an artefact leaves both far above the noise
-      // (χ² per sample 3 with a movement in the run), the one that absorbs
-      // more of it wins for that reason alone. So the cosine fall must leave
-      // noise-like residuals, χ² per sample at most 1.5 (rms 1.22 σ: the
-      // per-sample σ is itself an estimate).
-      const bool explains = 2 * c <= kMaxChi2PerSample * samples;
-      const double z = vuong_z(residuals_within(curve, ta, tb, sigma, p, shape),
-                               residuals_within(curve, ta, tb, sigma, p_cos, shape_cos));
-      const bool better = z > kMinVuongZ;
-      if (explains && better) cost = c, p.swap(p_cos), shape = shape_cos, cosine_kept = true;
+      const double cost_cos = solve_sinusoidal(true, p_cos, shape_cos);
+      const double z_cos = vuong_z(residuals_within(curve, ta, tb, sigma, p, shape),
+                                   residuals_within(curve, ta, tb, sigma, p_cos, shape_cos));
+      const bool cosine_wins = explains(cost_cos) && z_cos > kMinVuongZ;
+      // Braked expiration: in quiet spontaneous breathing the inspiratory
+      // muscles stay active into expiration and release over a few tenths of
+      // a second, so the expiratory flow rises from zero to its peak (tPTEF/tE
+      // 0.2–0.5 in healthy adults) instead of starting at its largest. The
+      // passive fit bends its peak into that rounded top: IT −0.1…−0.15 s
+      // noise-free, +0.15…+0.25 s and Vt +5 % at 10 mL noise on 500 mL, on
+      // falls whose flow peaks 0.2–0.3 of the way through. The braking β is
+      // one parameter of the run, nested (β = 0 is passive).
+      //
+      // Solved from two starts: the fit kept so far, and the cosine fall's fit
+      // (a rounded top already) as a braked fall of about its shape.
+      Params p_brake = p;
+      Shape shape_brake = shape;
+      shape_brake[kBrake] = 1;
+      double c = solve(curve, ta, tb, sigma, p_brake, shape_brake, sinusoidal_kept ? o_sin : o,
+                       false, true);
+      if (std::isfinite(cost_cos)) {
+        Params q = p_cos;
+        Shape q_shape = shape_cos;
+        q_shape[kFall] = 0, q_shape[kBrake] = 2;
+        for (auto& b : q) b[kLogTau] -= std::log(4.0);  // released over half the fall
+        q[0][kSlope] = q[0][kLevel] - 0.05 * std::abs(q[0][kRise]);
+        const double c2 = solve(curve, ta, tb, sigma, q, q_shape, o_sin, false, true);
+        if (c2 < c) c = c2, p_brake.swap(q), shape_brake = q_shape;
+      }
+      // Braking against passive, nested. (1) The information criterion, the
+      // fall in cost counted in units of the braked fit's own dispersion (its
+      // χ² per sample, when over 1), as an F-test does when the noise's scale
+      // is in doubt: a movement or an artefact in the run inflates both fits'
+      // costs, and the little of it that any extra freedom absorbs does not
+      // count as evidence, while a curve no family fits exactly (low noise,
+      // real breathing) can still take the better one. (2) Vuong's test with
+      // that parameter's worth taken off, z > 2, as for the cosine: the
+      // braked fall moves every peak, and the peaks are change points, whose
+      // likelihood ratio has heavier tails than χ²'s: on the sweep's passive
+      // spontaneous adults (15 fps, SNR 3–5) (1) alone took the braking in 3
+      // runs of 21 (gains of 5 in cost, Vuong's z −0.1 and 0.7, IT −0.04 s).
+      const double dispersion = std::max(1.0, 2 * c / samples);
+      const bool brake_wins = (cost - c) / dispersion > parameter_worth &&
+                              vuong_z(residuals_within(curve, ta, tb, sigma, p, shape),
+                                      residuals_within(curve, ta, tb, sigma, p_brake, shape_brake),
+                                      parameter_worth) > kMinVuongZ;
+      // Braking against the cosine fall, not nested and one parameter more:
+      // Vuong's test, that parameter's worth taken off.
+      const bool brake_over_cosine =
+          brake_wins &&
+          (!cosine_wins || vuong_z(residuals_within(curve, ta, tb, sigma, p_cos, shape_cos),
+                                   residuals_within(curve, ta, tb, sigma, p_brake, shape_brake),
+                                   parameter_worth) > kMinVuongZ);
+      if (brake_over_cosine)
+        cost = c, p.swap(p_brake), shape = shape_brake, brake_kept = true;
+      else if (cosine_wins)
+        cost = cost_cos, p.swap(p_cos), shape = shape_cos, cosine_kept = true;
     }
+    // A pause is a ventilator's; a braked fall it must beat.
     if (o.flow != FlowProfile::Sinusoidal && !cosine_kept) {
       Params p_paused;
       Shape shape_paused;
@@ -502,15 +467,14 @@ std::vector<FittedBreath> fit_breaths(const std::vector<VolumeSample>& curve,
       const bool seen = shape_paused[kPause] * median(ti) > dt;
       // The paused basin is the free shape plus a pause; it is taken when it
       // fits better than the fit kept so far by more than the pause's worth by
-      // the Bayesian information criterion (the cost, half the χ², falls by
-      // more than ½ ln n, n the run's samples: 3 for a minute at 7 fps) and,
+      // the Bayesian information criterion (3 for a minute at 7 fps) and,
       // against a sinusoidal fit kept, also by the free shape's two
       // parameters' (Akaike's 2, as above). Akaike's 1 for the pause let noise
       // settle in spurious plateaus: a separate basin, searched on purpose,
       // is found more often than a nested parameter's chance would say.
-      const double pause_worth = 0.5 * std::log(std::max(2.0, samples));
-      const double bar = sinusoidal_kept ? std::min(cost_free, cost - 2) : cost_free;
-      if (seen && c < bar - pause_worth) cost = c, p.swap(p_paused), shape = shape_paused;
+      double bar = sinusoidal_kept ? std::min(cost_free, cost - 2) : cost_free;
+      if (brake_kept) bar = std::min(bar, cost);
+      if (seen && c < bar - parameter_worth) cost = c, p.swap(p_paused), shape = shape_paused;
     }
     if (!std::isfinite(cost)) continue;
     for (int j = 0; j < m; ++j) {
@@ -526,6 +490,7 @@ std::vector<FittedBreath> fit_breaths(const std::vector<VolumeSample>& curve,
       f.sinusoidal_share = shape[kMix];
       f.pause_share = shape[kPause];
       f.cosine_fall = shape[kFall] > 0.5;
+      f.brake_s = f.cosine_fall ? 0 : shape[kBrake] * f.tau_s;
       int n = 0;
       const double ss = sum_squares_between(curve, p, shape, j, &n);
       f.fit_rms_ml = n > 0 ? std::sqrt(ss / n) : 0;

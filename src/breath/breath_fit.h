@@ -21,12 +21,18 @@
 /// The run may end each inspiration with a pause (a ventilator's setting): g
 /// over the first 1 − π of ti, the volume held for the rest; IT = ti includes
 /// it. π has a prior towards none and its own start (docs/breath.md).
-/// Expiration that is not passive, whose flow starts at zero (braked by the
-/// inspiratory muscles, a crank-driven phantom, a belt's sinusoid), is the
-/// other kind the model holds: V = E + (L + A − E)·(1 + cos(π·s/te))/2 over a
-/// duration te (then E held), tried where the inspiratory flow is not a
-/// ventilator's and kept when it fits better by more than one parameter's
-/// worth (BIC's ½ ln n).
+/// Where the inspiratory flow is not a ventilator's (sinusoidal), two more
+/// expirations are tried, whose flow starts at zero instead of at its largest:
+/// - braked: the passive lung driven by the inspiratory muscles' pressure
+///   released linearly over β·τ (quiet spontaneous breathing): the share left
+///   s after the peak is 1 − (x + e^(−x) − 1)/β while the release lasts and
+///   e^(−x)·(e^β − 1)/β after (x = s/τ); β ≥ 0 is the run's, nested (β = 0 is
+///   passive), and is kept by the information criterion (BIC's ½ ln n, the
+///   fall in cost counted in the fit's own dispersion);
+/// - a raised-cosine fall, V = E + (L + A − E)·(1 + cos(π·s/te))/2 over a
+///   duration te (then E held): a crank-driven phantom, a belt's sinusoid;
+///   not nested, kept when Vuong's test says it fits the run better
+///   consistently (z > 2).
 /// Before the run's first onset the curve is the previous expiration's tail
 /// (the first breath's τ); after its last trough, the next inspiration's start
 /// (the last breath's ti, the run's shape). Each breath's least squares is
@@ -105,8 +111,10 @@ struct FittedBreath {
   double sinusoidal_share = 0;  ///< the run's w: 0 exponential-family flow, 1 sinusoidal
   double pause_share = 0;       ///< the run's π: the end-inspiratory pause's share of IT
   bool cosine_fall = false;     ///< the run's expiration: a raised-cosine fall, not passive
-  double fit_rms_ml = 0;        ///< rms of the samples about the model over [t_start, t_end)
-  bool ok = false;              ///< false: failed or not trusted; keep the local fits
+  double brake_s =
+      0;  ///< passive expiration: the muscles' release time (β·τ), 0 when released at once
+  double fit_rms_ml = 0;  ///< rms of the samples about the model over [t_start, t_end)
+  bool ok = false;        ///< false: failed or not trusted; keep the local fits
 };
 
 /// curve: samples in time order; guesses: breaths in time order, adjacent

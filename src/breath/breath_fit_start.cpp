@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace breathcam::detail {
 
@@ -103,6 +104,101 @@ GridStart grid_start(const std::vector<VolumeSample>& curve, const BreathGuess& 
              : std::vector<Shape>{Shape{std::max(0.0, c.shape[kKappa] - 1.5), 0, pause, fall},
                                   c.shape, Shape{c.shape[kKappa] + 1.5, 0, pause, fall}});
   return best;
+}
+
+std::pair<std::vector<VolumeSample>::const_iterator, std::vector<VolumeSample>::const_iterator>
+samples_within(const std::vector<VolumeSample>& curve, double ta, double tb) {
+  const auto by_time = [](const VolumeSample& a, double t) { return a.t_s < t; };
+  const auto a = std::lower_bound(curve.begin(), curve.end(), ta, by_time);
+  const auto b = std::upper_bound(a, curve.end(), tb,
+                                  [](double t, const VolumeSample& s) { return t < s.t_s; });
+  return {a, b};
+}
+
+void start_run(const std::vector<VolumeSample>& curve, const std::vector<BreathGuess>& guesses,
+               size_t first_guess, int m, double dt, double pause, bool cosine_fall,
+               const BreathFitOptions& o, Params& p, Shape& shape) {
+  p.assign(m + 1, {});
+  std::vector<Shape> shapes;
+  for (int j = 0; j < m; ++j) {
+    const BreathGuess& g = guesses[first_guess + j];
+    const GridStart gs = grid_start(curve, g, j > 0 ? &guesses[first_guess + j - 1] : nullptr, dt,
+                                    o.flow, pause, cosine_fall);
+    auto& q = p[j];
+    q.fill(0);
+    if (gs.ok) {
+      q[kT0] = gs.t0;
+      q[kLogTi] = std::log(gs.ti);
+      q[kLevel] = gs.level;
+      q[kRise] = gs.rise;
+      q[kAsymptote] = gs.asymptote;
+      q[kLogTau] = std::log(gs.tau);
+      shapes.push_back(gs.shape);
+    } else {
+      q[kT0] = g.t_start_s;
+      q[kLogTi] = std::log(std::max(1e-3, g.t_peak_s - g.t_start_s));
+      q[kLevel] = g.v_start;
+      q[kRise] = g.v_peak - g.v_start;
+      // 95 % done (an exponential), or done (a cosine fall), by the guessed end
+      q[kLogTau] = std::log(std::max(1e-3, g.t_end_s - g.t_peak_s) / (cosine_fall ? 1 : 3));
+      q[kAsymptote] = g.v_end - 0.05 * (g.v_peak - g.v_end);
+    }
+  }
+  shape = {0, o.flow == FlowProfile::Sinusoidal ? 1.0 : 0.0, pause, cosine_fall ? 1.0 : 0.0};
+  if (o.flow != FlowProfile::Sinusoidal) {
+    size_t votes = 0;
+    for (const Shape& a : shapes) {
+      const size_t c = std::count(shapes.begin(), shapes.end(), a);
+      if (c > votes) votes = c, shape = a;
+    }
+    // Off the bound κ ≥ 0, where a projected first step can leave the basin.
+    if (o.flow != FlowProfile::Constant) shape[kKappa] = std::max(shape[kKappa], 0.05);
+  }
+  const BreathGuess& last = guesses[first_guess + m - 1];
+  // The previous expiration's tail: towards just below the first onset's
+  // level, or (a cosine fall) from a peak like the first breath's.
+  p[0][kSlope] =
+      cosine_fall ? p[0][kLevel] + p[0][kRise] : p[0][kLevel] - 0.05 * std::abs(p[0][kRise]);
+  p[0][kLogTail] = p[0][kLogTau];
+  // The last trough: where the last breath's started expiration, then the
+  // next inspiration (as its own), fit the samples best, by a scan.
+  p[m].fill(0);
+  {
+    const auto& q = p[m - 1];
+    const double ti = std::exp(q[kLogTi]), tp = q[kT0] + ti;
+    const double lo = tp + 0.3 * (last.t_end_s - tp), hi = last.t_end_s + 0.25 * ti;
+    const auto [first, end] = samples_within(curve, tp, hi);
+    double best = std::numeric_limits<double>::infinity();
+    for (double t0 = lo; t0 <= hi; t0 += dt / 4) {
+      const double level = breath_value(q.data(), shape.data(), t0);
+      // The rise, by least squares on the samples after t0 (within the window).
+      double sgy = 0, sgg = 0, ss = 0;
+      for (auto it = first; it != end; ++it) {
+        const VolumeSample& v = *it;
+        if (v.t_s < t0) {
+          const double d = breath_value(q.data(), shape.data(), v.t_s) - v.volume_ml;
+          ss += d * d;
+        } else {
+          const double g = inspiratory_shape(std::min((v.t_s - t0) / ti, 1.0), shape.data());
+          sgy += g * (v.volume_ml - level), sgg += g * g;
+        }
+      }
+      const double rise = sgg > 0 ? sgy / sgg : 0;
+      for (auto it = first; it != end; ++it) {
+        const VolumeSample& v = *it;
+        if (v.t_s < t0) continue;
+        const double g = inspiratory_shape(std::min((v.t_s - t0) / ti, 1.0), shape.data());
+        const double d = level + rise * g - v.volume_ml;
+        ss += d * d;
+      }
+      if (ss < best) best = ss, p[m][kT0] = t0, p[m][kLevel] = level, p[m][kSlope] = rise;
+    }
+    if (!std::isfinite(best)) {
+      p[m][kT0] = last.t_end_s;
+      p[m][kLevel] = last.v_end;
+      p[m][kSlope] = last.v_peak - last.v_end;
+    }
+  }
 }
 
 }  // namespace breathcam::detail

@@ -11,6 +11,17 @@ namespace breathcam::sim {
 namespace {
 constexpr double kPi = 3.14159265358979323846;
 
+// The share of the volume left e after the peak of a passive expiration: the
+// lung (τ = R·C) driven by a muscle pressure that falls linearly to zero over
+// brake (0: at once, e^(−e/τ)). The exponential response to that ramp:
+// 1 − (x + e^(−x) − 1)/β while it lasts, e^(−x)·(e^β − 1)/β after, x = e/τ, β = brake/τ.
+double passive_remaining(double e, double tau, double brake) {
+  const double x = e / tau, beta = brake / tau;
+  if (beta <= 0) return std::exp(-x);
+  if (x < beta) return 1 - (x + std::expm1(-x)) / beta;
+  return std::exp(-x) * std::expm1(beta) / beta;
+}
+
 double breath_volume(const Breath& b, double t) {
   const double s = t - b.t_start_s;
   if (s <= 0 || s >= b.ti_s + b.te_s) return 0;
@@ -28,11 +39,11 @@ double breath_volume(const Breath& b, double t) {
   if (s < b.ti_s) return b.vt_ml;  // end-inspiratory pause: the plateau
   if (b.expiration == Expiration::HalfCosine)
     return b.vt_ml * 0.5 * (1 + std::cos(kPi * (s - b.ti_s) / b.te_s));
-  // Passive exponential expiration, shifted and scaled so it meets the
-  // baseline exactly at the end of the breath: peak-to-trough is vt_ml.
+  // Passive expiration, shifted and scaled so it meets the baseline exactly
+  // at the end of the breath: peak-to-trough is vt_ml.
   const double e = s - b.ti_s;
-  const double tail = std::exp(-b.te_s / b.tau_s);
-  return b.vt_ml * (std::exp(-e / b.tau_s) - tail) / (1 - tail);
+  const double tail = passive_remaining(b.te_s, b.tau_s, b.brake_s);
+  return b.vt_ml * (passive_remaining(e, b.tau_s, b.brake_s) - tail) / (1 - tail);
 }
 }  // namespace
 
@@ -43,6 +54,9 @@ BreathingCurve::BreathingCurve(std::vector<Breath> breaths) : breaths_(std::move
     const Breath& b = breaths_[i];
     if (!(b.ti_s > 0 && b.te_s > 0 && b.tau_s > 0 && b.vt_ml >= 0))
       throw Error("breathing curve: breath " + std::to_string(i) + " has non-positive timing");
+    if (!(b.brake_s >= 0 && b.brake_s < b.te_s))
+      throw Error("breathing curve: breath " + std::to_string(i) +
+                  " needs 0 ≤ brake < its expiratory time");
     if (!(b.pause_s >= 0 && b.pause_s < b.ti_s && b.insp_tau_s >= 0))
       throw Error("breathing curve: breath " + std::to_string(i) +
                   " needs 0 ≤ pause < IT and a non-negative inspiratory time constant");
@@ -93,8 +107,8 @@ BreathingCurve BreathingCurve::spontaneous(const SpontaneousSettings& s, double 
     const double period = varied(mean_period, s.rr_cv, 0.6, 1.6);
     const double ti = std::min(varied(s.it_s, s.it_cv, 0.6, 1.5), 0.6 * period);
     const double vt = varied(s.vt_ml, s.vt_cv, 0.4, 1.8);
-    breaths.push_back(
-        {t, ti, period - ti, vt, s.tau_s, InspiratoryFlow::HalfSine, 0, 0, s.expiration});
+    breaths.push_back({t, ti, period - ti, vt, s.tau_s, InspiratoryFlow::HalfSine, 0, 0,
+                       s.expiration, std::min(s.brake_s, 0.5 * (period - ti))});
     t += period;
   }
   return BreathingCurve(std::move(breaths));

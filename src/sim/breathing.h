@@ -40,6 +40,11 @@ struct Breath {
   double pause_s = 0;     ///< end-inspiratory pause, part of ti_s; 0 ≤ pause_s < ti_s
   double insp_tau_s = 0;  ///< Decelerating: inspiratory time constant τi; 0: same as tau_s
   Expiration expiration = Expiration::Passive;
+  /// Passive expiration only: the inspiratory muscles' pressure released
+  /// linearly over brake_s instead of at once (post-inspiratory braking, as in
+  /// quiet spontaneous breathing), so that the expiratory flow rises from zero
+  /// to its peak at brake_s, then decays with tau_s; 0 ≤ brake_s < te_s.
+  double brake_s = 0;
   /// When the volume first reaches vt_ml: the end of the inspiratory flow.
   double t_peak_s() const { return t_start_s + (ti_s - pause_s); }
   /// How long the inspiratory flow lasts (ti_s without the pause).
@@ -74,6 +79,9 @@ struct SpontaneousSettings {
   /// Passive, or HalfCosine: with rr_cv = it_cv = vt_cv = 0 a sinusoidal
   /// phantom (a crank-driven bellows), with variation a braked expiration.
   Expiration expiration = Expiration::Passive;
+  /// Passive: the muscles' release time, each breath's Breath::brake_s (at
+  /// most half its expiratory time); 0: released at once.
+  double brake_s = 0;
 };
 
 /// Volume above the end-expiratory baseline as a function of time; ≥ 0.

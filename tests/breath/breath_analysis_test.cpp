@@ -148,6 +148,38 @@ TEST(BreathAnalysis, SinusoidalCurveInNoiseWithTheBreathFit) {
   }
 }
 
+// A fall the model's families do not hold: the expiratory flow rising from
+// zero and peaking τ in, as through two equal compartments in series (left
+// share (1 + x)·e^(−x), x = e/τ, rescaled to reach the baseline at the
+// breath's end), after a sinusoidal inspiration; σ 10 mL on 500 mL. The
+// braked passive fall comes nearest it.
+TEST(BreathAnalysis, ExpirationWhoseFlowPeaksLateInNoise) {
+  std::mt19937 rng(12);
+  std::normal_distribution<double> noise(0, 10);
+  struct Case {
+    double period, fps;
+  };
+  for (const Case& k : {Case{3, 15}, Case{3, 30}, Case{5, 15}, Case{5, 30}}) {
+    const double ti = 0.4 * k.period, te = k.period - ti, tau = te / 6;
+    const auto left = [&](double e) { return (1 + e / tau) * std::exp(-e / tau); };
+    std::vector<VolumeSample> c;
+    for (double t = 0.013; t < 60; t += 1 / k.fps) {
+      const double s = std::fmod(t, k.period);
+      const double v =
+          s < ti ? (1 - std::cos(M_PI * s / ti)) / 2 : (left(s - ti) - left(te)) / (1 - left(te));
+      c.push_back({t, 1000 + 500 * v + noise(rng)});
+    }
+    const BreathSummary r = analyse_breaths(c);
+    const std::string what =
+        "period " + std::to_string(k.period) + ", " + std::to_string(k.fps) + " fps";
+    ASSERT_TRUE(r.vt_ml && r.it_s) << what;
+    // Measured: Vt 496.5–499.2 mL, IT 0.012–0.041 s short; with the passive
+    // fall alone 487.3–527.4 mL, IT +0.03…+0.25 s.
+    EXPECT_NEAR(*r.vt_ml, 500, 6) << what;
+    EXPECT_NEAR(*r.it_s, ti, 0.05) << what;
+  }
+}
+
 TEST(BreathAnalysis, JitteredTimestampsKeepVtAndIt) {
   const auto c = ventilator(500, 20, 0.9, 0.4, 0.37);
   std::mt19937 rng(5);

@@ -44,6 +44,8 @@ std::vector<BreathGuess> guesses(const sim::BreathingCurve& c, double a, double 
 void expect_exact(const sim::BreathingCurve& c, double fps, bool sinusoidal,
                   const std::string& what, FlowProfile flow = FlowProfile::Auto,
                   bool cosine_fall = false, double sigma = 0.01) {
+  // The braked fall's release time: every breath's, or none.
+  const double brake = c.breaths().empty() ? 0 : c.breaths().front().brake_s;
   const auto curve = sample(c, 30, fps, 0, 1);
   const auto g = guesses(c, 1, 29, fps, 7);
   ASSERT_GE(g.size(), 4u) << what;
@@ -64,14 +66,16 @@ void expect_exact(const sim::BreathingCurve& c, double fps, bool sinusoidal,
     // The run's last trough is fitted against the start of a breath the run
     // does not hold, modelled with the last breath's IT: exact for the
     // ventilators, within 10 ms for spontaneous breaths (IT CV 8 %), 20 ms
-    // where that trough is the flat meeting of a cosine fall and a rise.
-    EXPECT_NEAR(x.t_end_s, br.t_end_s(), k == g.size() ? (cosine_fall ? 0.02 : 0.01) : 1e-3)
+    // where that trough is the flat meeting of a cosine or braked fall and a rise.
+    EXPECT_NEAR(x.t_end_s, br.t_end_s(),
+                k == g.size() ? (cosine_fall || brake > 0 ? 0.02 : 0.01) : 1e-3)
         << what << " breath " << k;
     EXPECT_NEAR(x.insp_ml, br.vt_ml, 1e-3 * br.vt_ml) << what << " breath " << k;
     EXPECT_NEAR(x.exp_ml, br.vt_ml, 1e-3 * br.vt_ml) << what << " breath " << k;
     // τ, or the cosine fall's duration (the whole expiration)
     const double tau = cosine_fall ? br.te_s : br.tau_s;
     EXPECT_NEAR(x.tau_s, tau, 0.02 * tau) << what << " breath " << k;
+    EXPECT_NEAR(x.brake_s, brake, 0.02 * std::max(brake, tau)) << what << " breath " << k;
     EXPECT_LT(x.fit_rms_ml, 1e-3 * br.vt_ml) << what << " breath " << k;
   }
 }
@@ -81,6 +85,8 @@ void expect_exact(const sim::BreathingCurve& c, double fps, bool sinusoidal,
 struct FitErrors {
   double vt = 0, it = 0;
   int n = 0, cosine = 0;  // breaths the fit trusts; of them, fitted with a cosine fall
+  int braked = 0;         // … with a braked passive fall
+  double brake_s = 0;     // their mean release time
 };
 FitErrors fit_errors(const sim::BreathingCurve& c, double fps, double noise, unsigned seed) {
   const auto curve = sample(c, 60, fps, noise, seed);
@@ -94,8 +100,10 @@ FitErrors fit_errors(const sim::BreathingCurve& c, double fps, double noise, uns
     if (!x.ok) continue;
     e.vt += x.insp_ml / br.vt_ml - 1, e.it += (x.t_peak_s - x.t_start_s) - br.ti_s, ++e.n;
     e.cosine += x.cosine_fall;
+    e.braked += x.brake_s > 0, e.brake_s += x.brake_s;
   }
   if (e.n > 0) e.vt /= e.n, e.it /= e.n;
+  if (e.braked > 0) e.brake_s /= e.braked;
   return e;
 }
 
@@ -149,6 +157,17 @@ TEST(BreathFit, CosineFallExact) {
   for (double fps : {30.0, 7.0})
     expect_exact(sim::BreathingCurve::spontaneous(s, 32, 3), fps, true,
                  "cosine fall " + std::to_string(fps) + " fps", FlowProfile::Auto, true, 0.1);
+}
+
+// Quiet spontaneous breathing whose expiration is braked: the muscles'
+// pressure released over 0.5 s, so the expiratory flow peaks 0.5 s in
+// (tPTEF/tE 0.2). The braked passive fall holds it exactly.
+TEST(BreathFit, BrakedFallExact) {
+  sim::SpontaneousSettings s;
+  s.rr_bpm = 15, s.vt_ml = 400, s.it_s = 1.6, s.tau_s = 0.4, s.brake_s = 0.5;
+  for (double fps : {30.0, 7.0})
+    expect_exact(sim::BreathingCurve::spontaneous(s, 32, 3), fps, true,
+                 "braked fall " + std::to_string(fps) + " fps");
 }
 
 // A ventilator's end-inspiratory pause (0.3 s of a 1.0 s inspiration): the
@@ -258,6 +277,27 @@ TEST(BreathFit, PauseFoundInNoiseAtSevenFps) {
   EXPECT_LT(std::abs(it_err / runs), 0.08);
 }
 
+// Every case of the in-noise tests below: 15 and 30 fps, SNR 10 and 20, seeds 1–2.
+template <typename Check>
+void for_each_noisy_case(Check&& check) {
+  for (double fps : {15.0, 30.0})
+    for (double snr : {10.0, 20.0})
+      for (unsigned seed = 1; seed <= 2; ++seed)
+        check(fps, snr, seed,
+              std::to_string(fps) + " fps, SNR " + std::to_string(snr) + ", seed " +
+                  std::to_string(seed));
+}
+
+// Passive spontaneous breaths in the same noise keep the passive fall.
+void expect_passive_kept(const sim::SpontaneousSettings& passive, double fps, double snr,
+                         unsigned seed, const std::string& what) {
+  const FitErrors p = fit_errors(sim::BreathingCurve::spontaneous(passive, 62, seed), fps,
+                                 passive.vt_ml / snr, seed);
+  ASSERT_GE(p.n, 10) << what;
+  EXPECT_EQ(p.cosine, 0) << what;
+  EXPECT_EQ(p.braked, 0) << what;
+}
+
 // A sinusoidal phantom (500 mL, 15 /min, IT 1.6 s, no variation) in noise,
 // SNR 10 and 20, at 15 and 30 fps: its breaths are fitted with the cosine
 // fall, and their Vt and IT are unbiased. With only the passive expiration
@@ -272,26 +312,45 @@ TEST(BreathFit, CosineFallInNoise) {
   passive.expiration = sim::Expiration::Passive;
   passive.tau_s = 0.6;
   passive.rr_cv = 0.1, passive.it_cv = 0.08, passive.vt_cv = 0.12;
-  for (double fps : {15.0, 30.0})
-    for (double snr : {10.0, 20.0})
-      for (unsigned seed = 1; seed <= 2; ++seed) {
-        const std::string what = std::to_string(fps) + " fps, SNR " + std::to_string(snr) +
-                                 ", seed " + std::to_string(seed);
-        const FitErrors e =
-            fit_errors(sim::BreathingCurve::spontaneous(s, 62, seed), fps, s.vt_ml / snr, seed);
-        ASSERT_GE(e.n, 10) << what;
-        EXPECT_EQ(e.cosine, e.n) << what;
-        EXPECT_LT(std::abs(e.vt), 0.02) << what;
-        // The smooth corners of a cosine place each breath's onset and peak
-        // less tightly than a ventilator's: at 15 fps, SNR 10, runs' mean IT
-        // came out −0.040, +0.040 and −0.044 s, seeds 1–3 (at 30 fps, SNR 10: within
-        // 0.007 s; SNR 20: 0.022 s at 15 fps, 0.002 s at 30).
-        EXPECT_LT(std::abs(e.it), fps < 20 && snr < 15 ? 0.06 : 0.03) << what;
-        const FitErrors p = fit_errors(sim::BreathingCurve::spontaneous(passive, 62, seed), fps,
-                                       passive.vt_ml / snr, seed);
-        ASSERT_GE(p.n, 10) << what;
-        EXPECT_EQ(p.cosine, 0) << what;
-      }
+  for_each_noisy_case([&](double fps, double snr, unsigned seed, const std::string& what) {
+    const FitErrors e =
+        fit_errors(sim::BreathingCurve::spontaneous(s, 62, seed), fps, s.vt_ml / snr, seed);
+    ASSERT_GE(e.n, 10) << what;
+    EXPECT_EQ(e.cosine, e.n) << what;
+    EXPECT_LT(std::abs(e.vt), 0.02) << what;
+    // The smooth corners of a cosine place each breath's onset and peak
+    // less tightly than a ventilator's: at 15 fps, SNR 10, runs' mean IT
+    // came out −0.040, +0.040 and −0.044 s, seeds 1–3 (at 30 fps, SNR 10: within
+    // 0.007 s; SNR 20: 0.022 s at 15 fps, 0.002 s at 30).
+    EXPECT_LT(std::abs(e.it), fps < 20 && snr < 15 ? 0.06 : 0.03) << what;
+    expect_passive_kept(passive, fps, snr, seed, what);
+  });
+}
+
+// Braked spontaneous breaths (500 mL, 15 /min, IT 1.6 s, τ 0.4 s, released
+// over 0.6 s: the expiratory flow peaks 0.6 s in) in noise, SNR 10 and 20, at
+// 15 and 30 fps, with the simulator's spontaneous variation: fitted braked,
+// the release time found within 0.02 s, a run's mean Vt within 0.6 % and IT
+// within 0.03 s (30 fps) and 0.07 s (15 fps, SNR 10: no sign in common).
+// With the passive fall alone (the braking switched off, these same draws)
+// the fit bends each peak into the rounded top: Vt −0.9…−2.5 %, IT
+// +0.02…+0.08 s. Passive breaths in the same noise are not braked.
+TEST(BreathFit, BrakedFallInNoise) {
+  sim::SpontaneousSettings s;
+  s.rr_bpm = 15, s.vt_ml = 500, s.it_s = 1.6, s.tau_s = 0.4, s.brake_s = 0.6;
+  s.rr_cv = 0.03, s.it_cv = 0.03, s.vt_cv = 0.05;
+  sim::SpontaneousSettings passive = s;
+  passive.brake_s = 0;
+  for_each_noisy_case([&](double fps, double snr, unsigned seed, const std::string& what) {
+    const FitErrors e =
+        fit_errors(sim::BreathingCurve::spontaneous(s, 62, seed), fps, s.vt_ml / snr, seed);
+    ASSERT_GE(e.n, 10) << what;
+    EXPECT_EQ(e.braked, e.n) << what;
+    EXPECT_NEAR(e.brake_s, s.brake_s, 0.05) << what;
+    EXPECT_LT(std::abs(e.vt), 0.01) << what;
+    EXPECT_LT(std::abs(e.it), fps < 20 && snr < 15 ? 0.08 : 0.04) << what;
+    expect_passive_kept(passive, fps, snr, seed, what);
+  });
 }
 
 // Vuong's z against its closed form: per-sample log-likelihood ratios
@@ -304,6 +363,11 @@ TEST(Vuong, ClosedForm) {
   EXPECT_NEAR(detail::vuong_z(b, a), -8 / (2 * std::sqrt(1.25)), 1e-12);
   EXPECT_EQ(detail::vuong_z(a, a), 0);
   EXPECT_EQ(detail::vuong_z(std::vector<double>(5, 1.0), std::vector<double>(5, 0.0)), HUGE_VAL);
+  // b's extra parameters worth 2 taken off the ratio's sum of 8.
+  EXPECT_NEAR(detail::vuong_z(a, b, 2), 6 / (2 * std::sqrt(1.25)), 1e-12);
+  // Every sample equally better by 0.5 (sum 2.5), less 3: beyond doubt, the other way.
+  EXPECT_EQ(detail::vuong_z(std::vector<double>(5, 1.0), std::vector<double>(5, 0.0), 3),
+            -HUGE_VAL);
 }
 
 // Off, nothing is fitted.

@@ -272,5 +272,44 @@ TEST(Spontaneous, VariesBreathToBreathAndPausesForApnea) {
   EXPECT_DOUBLE_EQ(d.breaths()[5].vt_ml, c.breaths()[5].vt_ml);
 }
 
+// A braked expiration (the muscles' pressure released linearly over 0.5 s):
+// the lung's response to that ramp, V/Vt = 1 − (x + e^(−x) − 1)/β during the
+// release and e^(−x)·(e^β − 1)/β after (x = e/τ, β = 0.5/τ), rescaled to
+// reach the baseline at the breath's end. Its flow is zero at the peak and
+// largest at the release's end; the volume and the flow are continuous.
+TEST(Spontaneous, BrakedExpirationIsTheLungsResponseToALinearRelease) {
+  const double vt = 400, tau = 0.4, brake = 0.5, te = 2.4;
+  const BreathingCurve c(
+      {Breath{1.0, 1.6, te, vt, tau, InspiratoryFlow::HalfSine, 0, 0, Expiration::Passive, brake}});
+  const Breath& b = c.breaths()[0];
+  const double beta = brake / tau;
+  const auto left = [&](double e) {
+    const double x = e / tau;
+    return e < brake ? 1 - (x + std::expm1(-x)) / beta : std::exp(-x) * std::expm1(beta) / beta;
+  };
+  const double tail = left(te);
+  for (double e : {0.0, 0.1, 0.3, 0.5, 0.8, 1.5, 2.3})
+    EXPECT_NEAR(c.volume_ml(b.t_peak_s() + e), vt * (left(e) - tail) / (1 - tail), 1e-9) << e;
+  EXPECT_NEAR(c.volume_ml(b.t_end_s() - 1e-9), 0, 1e-6);
+  const auto flow = [&](double t) {
+    return (c.volume_ml(t + 1e-6) - c.volume_ml(t - 1e-6)) / 2e-6;
+  };
+  EXPECT_NEAR(flow(b.t_peak_s() + 1e-5), 0, 0.1);  // mL/s, against a peak flow of ~300
+  double peak_flow = 0, t_peak_flow = 0;
+  for (double e = 0.001; e < te; e += 0.001)
+    if (-flow(b.t_peak_s() + e) > peak_flow) peak_flow = -flow(b.t_peak_s() + e), t_peak_flow = e;
+  EXPECT_NEAR(t_peak_flow, brake, 0.002);
+  EXPECT_NEAR(flow(b.t_peak_s() + brake - 1e-4), flow(b.t_peak_s() + brake + 1e-4), 0.5);
+  // No release time: the passive exponential, bit for bit.
+  const BreathingCurve passive({Breath{1.0, 1.6, te, vt, tau, InspiratoryFlow::HalfSine}});
+  const BreathingCurve zero(
+      {Breath{1.0, 1.6, te, vt, tau, InspiratoryFlow::HalfSine, 0, 0, Expiration::Passive, 0}});
+  for (double t = 2.6; t < 5; t += 0.1) EXPECT_EQ(zero.volume_ml(t), passive.volume_ml(t));
+  // The release must end within the expiration.
+  EXPECT_THROW(BreathingCurve({Breath{1.0, 1.6, te, vt, tau, InspiratoryFlow::HalfSine, 0, 0,
+                                      Expiration::Passive, te}}),
+               Error);
+}
+
 }  // namespace
 }  // namespace breathcam::sim

@@ -1,5 +1,6 @@
 #pragma once
 // The start of a breath's least squares, by search (breath_fit.cpp).
+#include <utility>
 #include <vector>
 
 #include "breath/breath_fit.h"
@@ -30,5 +31,19 @@ struct GridStart {
 GridStart grid_start(const std::vector<VolumeSample>& curve, const BreathGuess& g,
                      const BreathGuess* prev, double dt, FlowProfile flow, double pause = 0,
                      bool cosine_fall = false);
+
+// The samples with ta ≤ t ≤ tb (curve in time order): [first, end).
+std::pair<std::vector<VolumeSample>::const_iterator, std::vector<VolumeSample>::const_iterator>
+samples_within(const std::vector<VolumeSample>& curve, double ta, double tb);
+
+// The start of a run of m breaths, guesses[first_guess …]: each breath's
+// onset and peak searched on its own window (grid_start), the run's flow
+// shape the most common of theirs (with the given pause share and the
+// expiration's kind), the previous expiration's tail, and the last trough by
+// a scan. dt: the curve's median sampling interval (s). p gets m + 1
+// segments (the last the run's closing one), shape the run's.
+void start_run(const std::vector<VolumeSample>& curve, const std::vector<BreathGuess>& guesses,
+               size_t first_guess, int m, double dt, double pause, bool cosine_fall,
+               const BreathFitOptions& o, Params& p, Shape& shape);
 
 }  // namespace breathcam::detail

@@ -20,7 +20,11 @@ enum Slot { kT0, kLogTi, kLevel, kRise, kAsymptote, kLogTau, kSlope, kLogTail, k
 // with time constant τ, its flow largest at the start), 1 a raised-cosine
 // fall over a duration te in the kLogTau slot, then the level held (its flow
 // starts and ends at zero: braked or driven expiration, a crank-driven phantom).
-enum ShapeSlot { kKappa, kMix, kPause, kFall, kShapeSlots };
+// kBrake, β ≥ 0, bends the passive expiration (kFall 0): the inspiratory
+// muscles' pressure released linearly over β·τ rather than at once, so that
+// the expiratory flow rises from zero to its peak at β·τ (0: passive as the
+// single-compartment model has it).
+enum ShapeSlot { kKappa, kMix, kPause, kFall, kBrake, kShapeSlots };
 
 // (1 − e^(−κx)) / (1 − e^(−κ)), with its κ → 0 limit x (series below 1e-4).
 template <typename T>
@@ -35,6 +39,22 @@ template <typename T>
 T sinusoidal(const T& x) {
   using std::cos;
   return (T(1) - cos(T(M_PI) * x)) / T(2);
+}
+
+// The share of a passive expiration's volume left x = e/τ after its peak, the
+// muscles released over β·τ: the lung's exponential response to that linear
+// ramp, 1 − (x + e^(−x) − 1)/β while it lasts and e^(−x)·(e^β − 1)/β after;
+// e^(−x) at β = 0 (series below 1e-4, so that ∂/∂β is right there).
+template <typename T>
+T passive_fall(const T& x, const T& beta) {
+  using std::exp;
+  using std::expm1;
+  if (beta < T(1e-4)) {
+    if (x < beta) return T(1) - x * x / (T(2) * beta) * (T(1) - x / T(3));
+    return exp(-x) * (T(1) + beta / T(2) + beta * beta / T(6));
+  }
+  if (x < beta) return T(1) - (x + expm1(-x)) / beta;
+  return exp(-x) * expm1(beta) / beta;
 }
 
 template <typename T>
@@ -58,7 +78,8 @@ T breath_value(const T* p, const T* shape, const T& t) {
     const T x = min((s - ti) / exp(p[kLogTau]), T(1));
     return p[kAsymptote] + (peak - p[kAsymptote]) * (T(1) - sinusoidal(x));
   }
-  return p[kAsymptote] + (peak - p[kAsymptote]) * exp(-(s - ti) / exp(p[kLogTau]));
+  return p[kAsymptote] +
+         (peak - p[kAsymptote]) * passive_fall((s - ti) / exp(p[kLogTau]), shape[kBrake]);
 }
 
 // Before the run's first onset: the previous expiration's tail, with the

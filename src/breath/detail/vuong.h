@@ -11,7 +11,10 @@ namespace breathcam::detail {
 // divided by its own standard error from the samples' scatter of the
 // per-sample ratios. Large and positive: b fits better, consistently, not
 // by a few samples (a movement, an artefact) it happens to absorb.
-inline double vuong_z(const std::vector<double>& a, const std::vector<double>& b) {
+// penalty: what b's extra parameters are worth (Vuong's corrected statistic:
+// e.g. ½ ln n for each, Schwarz's), taken off the ratio.
+inline double vuong_z(const std::vector<double>& a, const std::vector<double>& b,
+                      double penalty = 0) {
   const size_t n = std::min(a.size(), b.size());
   if (n < 2) return 0;
   double sum = 0, sum2 = 0;
@@ -20,9 +23,10 @@ inline double vuong_z(const std::vector<double>& a, const std::vector<double>& b
     sum += d, sum2 += d * d;
   }
   const double mean = sum / n, var = std::max(0.0, sum2 / n - mean * mean);
-  if (var > 0) return sum / std::sqrt(n * var);
+  const double ratio = sum - penalty;
+  if (var > 0) return ratio / std::sqrt(n * var);
   // Every sample equally far in favour of one model: beyond any doubt.
-  return sum > 0 ? HUGE_VAL : sum < 0 ? -HUGE_VAL : 0;
+  return ratio > 0 ? HUGE_VAL : ratio < 0 ? -HUGE_VAL : 0;
 }
 
 }  // namespace breathcam::detail

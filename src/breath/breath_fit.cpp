@@ -46,11 +46,17 @@ struct SampleResidual {
       r[0] = (value(prev, cur, next, shape, T(t)) - T(v)) / T(sigma);
       return true;
     }
+    // The weights as a mean's: a curve read from a file carries them
+    // rounded (4 decimals in volume.csv), and on a curve 2 L above its zero a
+    // sum off by 10⁻⁴ is 0.2 mL a sample, as large as an infant curve's noise.
     T sum(0);
-    for (const SampleTap& q : taps)
+    double weights = 0;
+    for (const SampleTap& q : taps) {
       sum += T(static_cast<double>(q.weight)) *
              value(prev, cur, next, shape, T(t + static_cast<double>(q.dt_s)));
-    r[0] = (sum - T(v)) / T(sigma);
+      weights += q.weight;
+    }
+    r[0] = (weights > 0 ? sum / T(weights) - T(v) : -T(v)) / T(sigma);
     return true;
   }
   template <typename T>

@@ -236,6 +236,54 @@ TEST(BreathFit, InterpolatedCamerasExact) {
   EXPECT_GT(low, 0.005 * v.vt_ml);  // the corners rounded, unmodelled
 }
 
+// The same mixture at 30 fps, the second camera's share varying sample by
+// sample, on a curve 2 L above its zero (an infant's 30 mL breaths, as
+// `process` writes them): with the weights rounded to 4 decimals, as
+// volume.csv carries them, their sums are off by up to 10⁻⁴, 0.2 mL on the
+// sample. The fit takes them as a mean's weights, so the rounding costs
+// nothing. Before, `analyse` of a spontaneous session's volume.csv gave
+// IT 0.443 s where `process`, with the exact weights, gave 0.488 (truth 0.496).
+TEST(BreathFit, RoundedTapWeightsAreAMeans) {
+  sim::VentilatorSettings v;
+  v.vt_ml = 30, v.rr_bpm = 40, v.it_s = 0.5, v.tau_s = 0.15;
+  const auto c = sim::BreathingCurve::ventilator(v, 32, 0.37);
+  const double fps = 30, dt = 1 / fps;
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> phase(0.05, 0.95);
+  const auto round4 = [](double w) { return std::round(w * 1e4) / 1e4; };
+  std::vector<VolumeSample> rounded;
+  double worst = 0;
+  for (const VolumeSample& s : sample(c, 30, fps, 0, 1)) {
+    const double share = 0.3 + 0.4 * phase(rng), f = phase(rng);  // camera 1's share
+    const std::vector<SampleTap> taps = {
+        {0.0f, static_cast<float>(share)},
+        {static_cast<float>(-f * dt), static_cast<float>((1 - share) * (1 - f))},
+        {static_cast<float>((1 - f) * dt), static_cast<float>((1 - share) * f)}};
+    double v_mix = 0, sum = 0;
+    std::vector<SampleTap> kept;
+    for (const SampleTap& q : taps) {
+      v_mix += q.weight * (2000 + c.volume_ml(s.t_s + q.dt_s));
+      kept.push_back({q.dt_s, static_cast<float>(round4(q.weight))});
+      sum += round4(q.weight);
+    }
+    worst = std::max(worst, std::abs(sum - 1));
+    rounded.emplace_back(s.t_s, v_mix, kept);
+  }
+  ASSERT_GT(worst, 0.5e-4);  // the rounding is there
+  auto g = guesses(c, 1, 29, fps, 7);
+  for (BreathGuess& x : g)  // guesses() puts the curve at 1 L
+    x.v_start += 1000, x.v_peak += 1000, x.v_end += 1000;
+  BreathFitOptions o;
+  o.flow = FlowProfile::Constant;
+  const auto f = fit_breaths(rounded, g, 0.01, o);
+  ASSERT_EQ(f.size(), g.size());
+  for (size_t k = 0; k + 1 < g.size(); ++k) {
+    ASSERT_TRUE(f[k].ok) << "breath " << k;
+    EXPECT_NEAR(f[k].insp_ml, v.vt_ml, 2e-3 * v.vt_ml) << "breath " << k;
+    EXPECT_NEAR(f[k].t_peak_s - f[k].t_start_s, v.it_s, 2e-3) << "breath " << k;
+  }
+}
+
 // Sinusoidal (spontaneous) breaths in noise, SNR 15 at 30 fps: the run's flow
 // shape is its own two parameters, which in noise trade against every
 // breath's corners at once. The fit keeps the nested sinusoidal shape unless

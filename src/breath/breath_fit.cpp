@@ -404,9 +404,15 @@ std::vector<FittedBreath> fit_breaths(const std::vector<VolumeSample>& curve,
       Params p_cos;
       Shape shape_cos;
       const double cost_cos = solve_sinusoidal(true, p_cos, shape_cos);
-      const double z_cos = vuong_z(residuals_within(curve, ta, tb, sigma, p, shape),
-                                   residuals_within(curve, ta, tb, sigma, p_cos, shape_cos));
-      const bool cosine_wins = explains(cost_cos) && z_cos > kMinVuongZ;
+      // Each fit's residuals, for Vuong's tests below (each taken once).
+      const auto residuals = [&](const Params& q, const Shape& q_shape) {
+        return residuals_within(curve, ta, tb, sigma, q, q_shape);
+      };
+      const std::vector<double> r_kept = residuals(p, shape);
+      std::vector<double> r_cos;
+      bool cosine_wins = explains(cost_cos);
+      if (cosine_wins) r_cos = residuals(p_cos, shape_cos);
+      cosine_wins = cosine_wins && vuong_z(r_kept, r_cos) > kMinVuongZ;
       // Braked expiration: in quiet spontaneous breathing the inspiratory
       // muscles stay active into expiration and release over a few tenths of
       // a second, so the expiratory flow rises from zero to its peak (tPTEF/tE
@@ -445,17 +451,14 @@ std::vector<FittedBreath> fit_breaths(const std::vector<VolumeSample>& curve,
       // spontaneous adults (15 fps, SNR 3–5) (1) alone took the braking in 3
       // runs of 21 (gains of 5 in cost, Vuong's z −0.1 and 0.7, IT −0.04 s).
       const double dispersion = std::max(1.0, 2 * c / samples);
-      const bool brake_wins = (cost - c) / dispersion > parameter_worth &&
-                              vuong_z(residuals_within(curve, ta, tb, sigma, p, shape),
-                                      residuals_within(curve, ta, tb, sigma, p_brake, shape_brake),
-                                      parameter_worth) > kMinVuongZ;
+      bool brake_wins = (cost - c) / dispersion > parameter_worth;
+      std::vector<double> r_brake;
+      if (brake_wins) r_brake = residuals(p_brake, shape_brake);
+      brake_wins = brake_wins && vuong_z(r_kept, r_brake, parameter_worth) > kMinVuongZ;
       // Braking against the cosine fall, not nested and one parameter more:
       // Vuong's test, that parameter's worth taken off.
       const bool brake_over_cosine =
-          brake_wins &&
-          (!cosine_wins || vuong_z(residuals_within(curve, ta, tb, sigma, p_cos, shape_cos),
-                                   residuals_within(curve, ta, tb, sigma, p_brake, shape_brake),
-                                   parameter_worth) > kMinVuongZ);
+          brake_wins && (!cosine_wins || vuong_z(r_cos, r_brake, parameter_worth) > kMinVuongZ);
       if (brake_over_cosine)
         cost = c, p.swap(p_brake), shape = shape_brake, brake_kept = true;
       else if (cosine_wins)

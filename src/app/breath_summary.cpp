@@ -1,5 +1,6 @@
 #include "app/breath_summary.h"
 
+#include <cmath>
 #include <cstdio>
 #include <optional>
 
@@ -60,6 +61,18 @@ void print_regional_summary(const RegionalSummary& g) {
       mean_sd(g.thorax_share_pct, g.thorax_share_sd_pct, " %").c_str(),
       mean_sd(g.left_share_pct, g.left_share_sd_pct, " %").c_str(),
       mean_sd(g.taa_deg, g.taa_sd_deg, "°").c_str(), g.synchronous, g.asynchronous, g.paradoxical);
+  const auto lag = [](const std::optional<double>& d) {
+    if (!d) return std::string("n/a");
+    char buf[24];
+    const long r = std::lround(*d);  // no "-0°"
+    std::snprintf(buf, sizeof buf, r == 0 ? "0°" : "%+ld°", r);
+    return std::string(buf);
+  };
+  std::printf("regions' lag behind the whole breath: thorax %s, abdomen %s",
+              lag(g.thorax_lag_deg).c_str(), lag(g.abdomen_lag_deg).c_str());
+  if (g.left_lag_deg || g.right_lag_deg)
+    std::printf(", left %s, right %s", lag(g.left_lag_deg).c_str(), lag(g.right_lag_deg).c_str());
+  std::printf("\n");
   for (const std::string& w : g.warnings) std::printf("warning: %s\n", w.c_str());
 }
 

@@ -12,6 +12,7 @@
 #include "app/frame_input.h"
 #include "app/paper_table2.h"
 #include "app/pipeline.h"
+#include "app/regions_table.h"
 #include "app/table2.h"
 #include "calib/calibrate.h"
 #include "io/board_file.h"
@@ -80,7 +81,8 @@ void run(const ValidateArgs& a) {
   std::string csv =
       "session,method,ref_vt_ml,ref_rr_bpm,ref_it_s,vt_ml,vt_sd_ml,rr_bpm,rr_sd_bpm,it_s,it_sd_s,"
       "te_s,ie_ratio,minute_volume_l_min,rr_source,quality,breaths,paper_vt_ml,paper_rr_bpm,"
-      "paper_it_s,error\n";
+      "paper_it_s,thorax_share_pct,left_share_pct,taa_deg,abdomen_lag_deg,paradoxical_breaths,"
+      "true_thorax_share_pct,true_left_share_pct,true_taa_deg,true_abdomen_lag_deg,error\n";
   auto opt = [](const std::optional<double>& v) {
     return v ? nlohmann::ordered_json(*v) : nlohmann::ordered_json(nullptr);
   };
@@ -90,9 +92,12 @@ void run(const ValidateArgs& a) {
     PipelineOptions po = a.pipeline;
     po.method = method;
     std::vector<Row> rows;
+    std::vector<RegionsRow> region_rows;
     for (size_t k = 0; k < sessions.size(); ++k) {
       Row row;
       row.name = sessions[k].filename().string();
+      RegionsRow region_row;
+      region_row.name = row.name;
       std::fprintf(stderr, "validate: %s %zu/%zu: %s\n", method.c_str(), k + 1, sessions.size(),
                    row.name.c_str());
       try {
@@ -106,6 +111,12 @@ void run(const ValidateArgs& a) {
                                               sessions[k].string(), sout.string());
         write_pipeline_outputs(sout.string(), sessions[k].string(), po, r);
         row.result = r.breaths;
+        region_row.measured = r.regional;
+        // The simulator's true regional curves, analysed the same way (only
+        // validation reads truth/; processing never does).
+        if (r.regional)
+          region_row.truth =
+              regional_figures_of_csv((sessions[k] / "truth" / "volume.csv").string());
       } catch (const std::exception& e) {
         row.error = e.what();
         if (!row.reference) {  // the reference itself is bad: read it for the message
@@ -118,9 +129,11 @@ void run(const ValidateArgs& a) {
         std::fprintf(stderr, "validate: %s failed: %s\n", row.name.c_str(), row.error.c_str());
       }
       rows.push_back(row);
+      region_rows.push_back(region_row);
     }
     Rmsd ours, paper;
     print_table(method, rows, ours, paper);
+    print_regions_table(method, region_rows);
     rmsd_json[method] = {{"vt_ml", opt(ours.get(ours.vt, ours.n_vt))},
                          {"rr_bpm", opt(ours.get(ours.rr, ours.n_rr))},
                          {"it_s", opt(ours.get(ours.it, ours.n_it))},
@@ -129,7 +142,9 @@ void run(const ValidateArgs& a) {
     rmsd_json["paper"] = {{"vt_ml", opt(paper.get(paper.vt, paper.n_vt))},
                           {"rr_bpm", opt(paper.get(paper.rr, paper.n_rr))},
                           {"it_s", opt(paper.get(paper.it, paper.n_it))}};
-    for (const Row& r : rows) {
+    for (size_t k = 0; k < rows.size(); ++k) {
+      const Row& r = rows[k];
+      const RegionsRow& g = region_rows[k];
       nlohmann::ordered_json j;
       j["session"] = r.name;
       j["method"] = method;
@@ -162,6 +177,19 @@ void run(const ValidateArgs& a) {
         j["paper"] = {{"vt_ml", r.paper->paper_vt_ml},   {"vt_sd_ml", r.paper->paper_vt_sd_ml},
                       {"rr_bpm", r.paper->paper_rr_bpm}, {"rr_sd_bpm", r.paper->paper_rr_sd_bpm},
                       {"it_s", r.paper->paper_it_s},     {"it_sd_s", r.paper->paper_it_sd_s}};
+      auto regions_json = [&](const RegionalSummary& s) {
+        return nlohmann::ordered_json{{"thorax_share_pct", opt(s.thorax_share_pct)},
+                                      {"left_share_pct", opt(s.left_share_pct)},
+                                      {"taa_deg", opt(s.taa_deg)},
+                                      {"abdomen_lag_deg", opt(s.abdomen_lag_deg)},
+                                      {"synchronous_breaths", s.synchronous},
+                                      {"asynchronous_breaths", s.asynchronous},
+                                      {"paradoxical_breaths", s.paradoxical}};
+      };
+      if (g.measured) {
+        j["regions"] = regions_json(*g.measured);
+        j["regions"]["truth"] = g.truth ? regions_json(*g.truth) : nlohmann::ordered_json(nullptr);
+      }
       vj["sessions"].push_back(j);
       std::string err = r.error;
       std::replace(err.begin(), err.end(), ',', ';');
@@ -184,6 +212,16 @@ void run(const ValidateArgs& a) {
           (r.paper ? num("%.6g", r.paper->paper_vt_ml) + "," + num("%.6g", r.paper->paper_rr_bpm) +
                          "," + num("%.6g", r.paper->paper_it_s)
                    : std::string(",,")) +
+          "," +
+          (g.measured
+               ? csvnum(g.measured->thorax_share_pct) + "," + csvnum(g.measured->left_share_pct) +
+                     "," + csvnum(g.measured->taa_deg) + "," + csvnum(g.measured->abdomen_lag_deg) +
+                     "," + std::to_string(g.measured->paradoxical)
+               : std::string(",,,,")) +
+          "," +
+          (g.truth ? csvnum(g.truth->thorax_share_pct) + "," + csvnum(g.truth->left_share_pct) +
+                         "," + csvnum(g.truth->taa_deg) + "," + csvnum(g.truth->abdomen_lag_deg)
+                   : std::string(",,,")) +
           "," + err + "\n";
     }
   }

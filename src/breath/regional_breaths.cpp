@@ -112,6 +112,32 @@ RegionalSummary analyse_regions(const std::vector<VolumeSample>& curve,
       if (r.relation == PhaseRelation::Paradoxical) ++out.paradoxical;
     }
   }
+  // Each region's timing against the whole: the same phase measurement with
+  // the whole curve in the thorax's place.
+  std::optional<double> RegionalBreath::*const lag_of[4] = {
+      &RegionalBreath::thorax_lag_deg, &RegionalBreath::abdomen_lag_deg,
+      &RegionalBreath::left_lag_deg, &RegionalBreath::right_lag_deg};
+  std::optional<double> RegionalSummary::*const mean_lag_of[4] = {
+      &RegionalSummary::thorax_lag_deg, &RegionalSummary::abdomen_lag_deg,
+      &RegionalSummary::left_lag_deg, &RegionalSummary::right_lag_deg};
+  for (int c = 0; c < n_cols && !spans.empty(); ++c) {
+    for (size_t i = 0; i < curve.size(); ++i)
+      samples[i] = {curve[i].t_s, curve[i].volume_ml, (*cols[c])[i]};
+    std::vector<BreathPhase> phases;
+    try {
+      phases = thoraco_abdominal_phase(samples, spans, o.phase);
+    } catch (const std::invalid_argument&) {
+      continue;  // said once, for the thoraco-abdominal phase above
+    }
+    double c_sum = 0, s_sum = 0;
+    for (size_t k = 0; k < phases.size(); ++k) {
+      if (!phases[k].signed_deg) continue;
+      out.breaths[k].*lag_of[c] = phases[k].signed_deg;
+      c_sum += std::cos(*phases[k].signed_deg * kPi / 180);
+      s_sum += std::sin(*phases[k].signed_deg * kPi / 180);
+    }
+    if (c_sum != 0 || s_sum != 0) out.*mean_lag_of[c] = std::atan2(s_sum, c_sum) * 180 / kPi;
+  }
   using detail::mean_sd;
   const detail::MeanSd ts = mean_sd(thorax_share), ls = mean_sd(left_share), an = mean_sd(angles);
   out.thorax_share_pct = ts.mean, out.thorax_share_sd_pct = ts.sd;

@@ -40,6 +40,14 @@ struct RegionalBreath {
   std::optional<double> taa_deg;            ///< phase angle, cross-correlation (reported)
   std::optional<double> lissajous_deg;      ///< phase angle, Konno–Mead loop
   std::optional<PhaseRelation> relation;
+  /// Each region's timing against the whole breath: the phase by which its
+  /// motion lags the whole curve's, by the cross-correlation of the two
+  /// breaths' fitted harmonics (thoraco_abdominal_phase with the whole in the
+  /// thorax's place), signed in (−180°, 180°]: negative where the region
+  /// leads, about ±180° where it moves against the breath; 360·Δt/T for a
+  /// region delayed by Δt. Null where either barely moves or the breath has
+  /// too few samples; left and right absent without side curves.
+  std::optional<double> thorax_lag_deg, abdomen_lag_deg, left_lag_deg, right_lag_deg;
 };
 
 struct RegionalSummary {
@@ -53,6 +61,9 @@ struct RegionalSummary {
   /// folded angles.
   std::optional<double> taa_deg, taa_sd_deg;
   int synchronous = 0, asynchronous = 0, paradoxical = 0;
+  /// Each region's lag behind the whole (RegionalBreath::thorax_lag_deg …):
+  /// the breaths' lags averaged on the circle, in (−180°, 180°].
+  std::optional<double> thorax_lag_deg, abdomen_lag_deg, left_lag_deg, right_lag_deg;
   std::vector<std::string> warnings;
 };
 

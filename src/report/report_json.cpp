@@ -21,6 +21,10 @@ void add_regional_breath(const RegionalBreath& r, nlohmann::ordered_json& breath
   breath["taa_lissajous_deg"] = maybe(r.lissajous_deg);
   breath["phase_relation"] = r.relation ? nlohmann::ordered_json(phase_relation_name(*r.relation))
                                         : nlohmann::ordered_json(nullptr);
+  breath["thorax_lag_deg"] = maybe(r.thorax_lag_deg);
+  breath["abdomen_lag_deg"] = maybe(r.abdomen_lag_deg);
+  if (r.left_ml) breath["left_lag_deg"] = maybe(r.left_lag_deg);
+  if (r.right_ml) breath["right_lag_deg"] = maybe(r.right_lag_deg);
 }
 
 nlohmann::ordered_json regions_json(const ReportContext::Regions& r) {
@@ -43,6 +47,12 @@ nlohmann::ordered_json regions_json(const ReportContext::Regions& r) {
   j["synchronous_breaths"] = a.synchronous;
   j["asynchronous_breaths"] = a.asynchronous;
   j["paradoxical_breaths"] = a.paradoxical;
+  j["thorax_lag_deg"] = maybe(a.thorax_lag_deg);
+  j["abdomen_lag_deg"] = maybe(a.abdomen_lag_deg);
+  if (a.left_share_pct || a.left_lag_deg) {
+    j["left_lag_deg"] = maybe(a.left_lag_deg);
+    j["right_lag_deg"] = maybe(a.right_lag_deg);
+  }
   return j;
 }
 

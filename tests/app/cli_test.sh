@@ -42,7 +42,7 @@ case "$(head -1 "$dir/out-nr/volume.csv")" in "t_s,volume_ml"|"t_s,volume_ml,tap
 # paradoxical, by process on the frames and by analyse on the simulator's true regional curves.
 "$bin" simulate --preset paradoxical --duration 10 --roi --out "$dir/para" >/dev/null 2>&1
 check process-paradoxical 0 "regions: thorax -.* of Vt.*paradoxical)" -- "$bin" process "$dir/para/para01" --rig "$dir/para/para01/truth/rig.json" -o "$dir/para-p"
-grep -q '"line_from": "motion"' "$dir/para-p/report.json" && grep -q '"phase_relation": "paradoxical"' "$dir/para-p/report.json" && grep -q '"tptef_te"' "$dir/para-p/report.json" && grep -q '"tidal_flow"' "$dir/para-p/report.json" && grep -q "paradoxical breathing: the abdomen moves against the thorax" "$dir/para-p/report.json" && echo "ok   process-paradoxical-report" || { echo "FAIL process-paradoxical-report"; grep -A16 '"regions"' "$dir/para-p/report.json"; fail=1; }
+grep -q '"line_from": "motion"' "$dir/para-p/report.json" && grep -q '"phase_relation": "paradoxical"' "$dir/para-p/report.json" && grep -q '"tptef_te"' "$dir/para-p/report.json" && grep -q '"tidal_flow"' "$dir/para-p/report.json" && grep -q '"abdomen_lag_deg": [0-9-]' "$dir/para-p/report.json" && grep -q "paradoxical breathing: the abdomen moves against the thorax" "$dir/para-p/report.json" && echo "ok   process-paradoxical-report" || { echo "FAIL process-paradoxical-report"; grep -A16 '"regions"' "$dir/para-p/report.json"; fail=1; }
 check analyse-true-regions 0 "regions: thorax -.* of Vt.*paradoxical)" -- "$bin" analyse "$dir/para/para01/truth/volume.csv"
 check process-head-toward-bad nonzero "a zero direction" -- "$bin" process "$dir/para/para01" --rig "$dir/para/para01/truth/rig.json" --head-toward 0,0 -o "$dir/para-x"
 check process-thorax-line 0 "thorax–abdomen line +0.010 m along the body .*from the option" -- "$bin" process "$dir/para/para01" --rig "$dir/para/para01/truth/rig.json" --thorax-abdomen-line 0.01 -o "$dir/para-l"
@@ -110,8 +110,12 @@ check process-rig-missing-camera 1 "rig has no camera \"cam1\"" -- "$bin" proces
 # broken reference is a failed row, not a stop.
 cp -r "$dir/sim/exp14" "$dir/sim/exp99" && printf '{"vt_ml": 10, "rr_bpm": 50}' > "$dir/sim/exp99/reference.json"
 check validate 0 "RMSD" -- "$bin" validate "$dir/sim" -o "$dir/val"
-grep -q "exp99.*it_s" "$dir/val/validation.csv" && grep -q '"format": "breathcam-validation"' "$dir/val/validation.json" && echo "ok   validate-files" || { echo "FAIL validate-files"; fail=1; }
+grep -q "exp99.*it_s" "$dir/val/validation.csv" && head -1 "$dir/val/validation.csv" | grep -q ",thorax_share_pct,.*,true_abdomen_lag_deg,error$" && grep -q '"format": "breathcam-validation"' "$dir/val/validation.json" && echo "ok   validate-files" || { echo "FAIL validate-files"; fail=1; }
 rm -r "$dir/sim/exp99"
+# validate's regional table: breathcam's figures beside those of the session's true regional curves.
+"$bin" simulate --preset paper-table1 --experiments 6 --duration 8 --roi --out "$dir/valr" >/dev/null 2>&1
+check validate-regions 0 "exp06 *| *4[0-9.]* / 4[0-9.]* | *[45][0-9.]* / 50.0 |" -- "$bin" validate "$dir/valr" --rig "$dir/valr/exp06/truth/rig.json" -o "$dir/valr-out"
+python3 -c 'import json, sys; s = json.load(open(sys.argv[1]))["sessions"][0]["regions"]; t = s["truth"]; sys.exit(not (abs(s["thorax_share_pct"] - t["thorax_share_pct"]) < 5 and abs(t["left_share_pct"] - 50) < 1 and s["synchronous_breaths"] >= 1))' "$dir/valr-out/validation.json" && echo "ok   validate-regions-json" || { echo "FAIL validate-regions-json"; fail=1; }
 # monitor: the live pipeline on a recording gives exactly process's outputs.
 "$bin" simulate --preset paper-table1 --experiments 10 --duration 8 --fps 15 --out "$dir/mon" >/dev/null 2>&1
 roi10=0.06,-0.255,-0.02,0.36,-0.045,0.14

@@ -114,6 +114,51 @@ TEST(RegionalBreaths, AngleAveragedOnTheCircle) {
     if (p.signed_deg) EXPECT_LT(*p.signed_deg, 0);
 }
 
+// Each region's lag behind the whole, in closed form: thorax a·sin x and
+// abdomen b·sin(x − φ) sum to R·sin(x − ψ), tan ψ = b sin φ ÷ (a + b cos φ),
+// so the thorax lags the whole by −ψ and the abdomen by φ − ψ; the sides,
+// each a share of the whole, by 0. Sinusoidal breaths, 20 /min, 30 fps, and
+// at 7 fps in noise (σ a twentieth of the breath).
+TEST(RegionalBreaths, RegionsLagTheWholeByTheirPhase) {
+  constexpr double kPi = 3.14159265358979323846;
+  for (const double fps : {30.0, 7.0})
+    for (const double phi_deg : {0.0, 45.0, 120.0, 170.0}) {
+      const double a = 0.6, b = 0.4, T = 3, phi = phi_deg * kPi / 180, sigma = fps < 10 ? 1 : 0;
+      std::mt19937 rng(static_cast<unsigned>(phi_deg) + 7);
+      std::normal_distribution<double> g(0, sigma);
+      Regional r;
+      for (double t = 0; t < 60; t += 1 / fps) {
+        const double x = 2 * kPi * t / T;
+        const double th = 300 + 50 * a * std::sin(x) + (sigma > 0 ? g(rng) : 0);
+        const double ab = 300 + 50 * b * std::sin(x - phi) + (sigma > 0 ? g(rng) : 0);
+        r.whole.push_back({t, th + ab});
+        r.regions.thorax_ml.push_back(th);
+        r.regions.abdomen_ml.push_back(ab);
+        r.regions.left_ml.push_back(0.55 * (th + ab));
+        r.regions.right_ml.push_back(0.45 * (th + ab));
+      }
+      const BreathSummary breaths = analyse_breaths(r.whole);
+      ASSERT_GE(breaths.breaths.size(), 15u) << fps << " " << phi_deg;
+      const RegionalSummary s = analyse_regions(r.whole, r.regions, breaths);
+      const double psi = std::atan2(b * std::sin(phi), a + b * std::cos(phi)) * 180 / kPi;
+      const double tol = sigma > 0 ? 3 : 0.5;
+      ASSERT_TRUE(s.thorax_lag_deg && s.abdomen_lag_deg && s.left_lag_deg && s.right_lag_deg);
+      EXPECT_NEAR(*s.thorax_lag_deg, -psi, tol) << fps << " " << phi_deg;
+      EXPECT_NEAR(*s.abdomen_lag_deg, phi_deg - psi, tol) << fps << " " << phi_deg;
+      EXPECT_NEAR(*s.left_lag_deg, 0, tol) << fps << " " << phi_deg;
+      EXPECT_NEAR(*s.right_lag_deg, 0, tol) << fps << " " << phi_deg;
+      int with_lag = 0;
+      for (const RegionalBreath& k : s.breaths)
+        if (k.abdomen_lag_deg) {
+          ++with_lag;
+          if (sigma == 0) {
+            EXPECT_NEAR(*k.abdomen_lag_deg, phi_deg - psi, 1) << fps << " " << phi_deg;
+          }
+        }
+      EXPECT_GE(with_lag, static_cast<int>(breaths.breaths.size()) - 1) << fps << " " << phi_deg;
+    }
+}
+
 // A belt pair has no left and right; a column of the wrong length is an error.
 TEST(RegionalBreaths, WithoutSidesAndBadLengths) {
   Regional r = make(0.6, 0.4, 0, 0.5, 30, 0, 2);
@@ -124,6 +169,9 @@ TEST(RegionalBreaths, WithoutSidesAndBadLengths) {
   EXPECT_FALSE(g.left_share_pct);
   ASSERT_FALSE(g.breaths.empty());
   EXPECT_FALSE(g.breaths[0].left_ml);
+  EXPECT_FALSE(g.breaths[0].left_lag_deg);
+  EXPECT_FALSE(g.left_lag_deg);
+  EXPECT_TRUE(g.abdomen_lag_deg);
   EXPECT_TRUE(g.thorax_share_pct);
   r.regions.abdomen_ml.pop_back();
   EXPECT_THROW(analyse_regions(r.whole, r.regions, breaths), Error);

@@ -77,7 +77,7 @@ void run(const AnalyseArgs& a) {
     std::printf("note: %s has only one of thorax_ml and abdomen_ml: no regional figures\n",
                 a.curve.c_str());
   }
-  write_exports(a.exports, rc, curve, breaths);
+  write_exports(a.exports, rc, curve, breaths, rc.regions ? regional : RegionalCurves{});
   if (a.out.empty()) return;
   const fs::path out(a.out);
   std::error_code ec;

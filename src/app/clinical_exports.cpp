@@ -23,14 +23,17 @@ FhirOptions fhir_options(const ExportFlags& f) {
 void add_export_flags(CLI::App* cmd, ExportFlags& f) {
   CLI::Option* fhir = cmd->add_option("--fhir", f.fhir,
                                       "Also write the report as a FHIR R4 Bundle of Observations "
-                                      "(RR, Vt, IT, TE, I:E, minute volume; docs/fhir.md)");
+                                      "(RR, Vt, IT, TE, I:E, minute volume; with regions the "
+                                      "thorax's and left side's share of Vt and the "
+                                      "thoraco-abdominal phase angle; docs/fhir.md)");
   cmd->add_option("--fhir-patient", f.fhir_patient,
                   "The Observations' subject, a FHIR reference such as Patient/123 (none by "
                   "default)")
       ->needs(fhir);
   cmd->add_option(
       "--edf", f.edf,
-      "Also write the volume curve and its breaths as EDF+ (EDFbrowser, MNE; docs/exports.md)");
+      "Also write the volume curve (with regions, its thorax, abdomen, left and right curves) "
+      "and its breaths as EDF+ (EDFbrowser, MNE; docs/exports.md)");
   cmd->add_option("--start-utc", f.start_utc,
                   "UTC time of the curve's first sample, YYYY-MM-DDThh:mm:ssZ: the FHIR "
                   "Observations' effective period and the EDF+ start (unknown by default: "
@@ -60,7 +63,8 @@ void check_export_flags(const ExportFlags& f) {
 }
 
 void write_exports(const ExportFlags& f, const ReportContext& context,
-                   const std::vector<VolumeSample>& curve, const BreathSummary& breaths) {
+                   const std::vector<VolumeSample>& curve, const BreathSummary& breaths,
+                   const RegionalCurves& regions) {
   if (!f.fhir.empty()) {
     write_fhir_bundle(f.fhir, context, breaths, fhir_options(f));
     std::printf("wrote %s (FHIR R4 Bundle)\n", f.fhir.c_str());
@@ -69,10 +73,15 @@ void write_exports(const ExportFlags& f, const ReportContext& context,
     EdfOptions o;
     o.start_utc = f.start_utc;
     o.recording = edf_recording_name(context.session);
-    const EdfContents e = write_edf_plus(f.edf, curve, breaths, {}, o);
-    std::printf("wrote %s (EDF+: %lld s at %g Hz, %zu annotations)\n", f.edf.c_str(),
+    // Empty regional curves: none (a curve's thorax and abdomen come together).
+    const bool with_regions = !regions.thorax_ml.empty() || !regions.abdomen_ml.empty();
+    const EdfContents e =
+        write_edf_plus(f.edf, curve, breaths, {}, o, with_regions ? &regions : nullptr);
+    std::string signals;
+    for (const EdfRegionSignal& r : e.regions) signals += ", " + r.label;
+    std::printf("wrote %s (EDF+: %lld s at %g Hz, %zu annotations%s%s)\n", f.edf.c_str(),
                 e.records * static_cast<long long>(e.data_record_s), e.sample_rate_hz,
-                e.annotations.size());
+                e.annotations.size(), signals.empty() ? "" : "; Volume", signals.c_str());
   }
 }
 

@@ -307,7 +307,6 @@ PipelineResult run_pipeline(const SourceFactory& make_source, const Rig& rig,
   return res;
 }
 
-namespace {
 RegionalCurves regional_curves(const TorsoRegionCurves& regions) {
   RegionalCurves rc;
   for (const RegionVolumes& v : regions.samples) {
@@ -316,7 +315,6 @@ RegionalCurves regional_curves(const TorsoRegionCurves& regions) {
   }
   return rc;
 }
-}  // namespace
 
 void add_breath_details(PipelineResult& res) {
   res.flows = tidal_flow_parameters(res.curve, res.breaths.breaths);

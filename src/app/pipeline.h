@@ -101,6 +101,9 @@ void add_breath_details(PipelineResult& result);
 ReportContext write_pipeline_outputs(const std::string& out_dir, const std::string& label,
                                      const PipelineOptions& options, const PipelineResult& result);
 void print_pipeline_summary(const PipelineOptions& options, const PipelineResult& result);
+/// The heightfield stage's regional curves as the breath analysis and the
+/// exports take them: one value a sample each (empty without regions).
+RegionalCurves regional_curves(const TorsoRegionCurves& regions);
 std::string roi_flag(const Roi& roi);
 /// The --roi flag's six numbers (xmin,ymin,zmin,xmax,ymax,zmax, m) as a box;
 /// throws Error unless there are six and min < max on every axis.

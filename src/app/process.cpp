@@ -60,7 +60,8 @@ void run(ProcessArgs a) {
   print_pipeline_summary(a.pipeline, r);
   std::printf("wrote %s: volume.csv, report.json, volume.svg, roi.json (reuse with --roi %s)\n",
               a.out.c_str(), roi_flag(r.roi).c_str());
-  write_exports(a.exports, rc, r.curve, r.breaths);
+  write_exports(a.exports, rc, r.curve, r.breaths,
+                rc.regions ? regional_curves(r.regions) : RegionalCurves{});
 }
 
 }  // namespace

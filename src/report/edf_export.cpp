@@ -103,9 +103,63 @@ void check_annotation(const std::string& where, const EdfAnnotation& a, double t
     fail(where, what + ": duration " + fmt(*a.duration_s) + " s is not ≥ 0");
 }
 
+// The regional curves the file holds, in signal order: thorax and abdomen,
+// then left and right when either is given (RegionalCurves has both or
+// neither; plan refuses one alone by its length).
+struct RegionSeries {
+  const char* label;  // the EDF signal's
+  const char* field;  // RegionalCurves', for messages
+  const std::vector<double>* values;
+};
+std::vector<RegionSeries> regional_series(const RegionalCurves* r) {
+  if (!r) return {};
+  std::vector<RegionSeries> s = {{"Thorax", "thorax_ml", &r->thorax_ml},
+                                 {"Abdomen", "abdomen_ml", &r->abdomen_ml}};
+  if (!r->left_ml.empty() || !r->right_ml.empty())
+    s.insert(s.end(), {{"Left", "left_ml", &r->left_ml}, {"Right", "right_ml", &r->right_ml}});
+  return s;
+}
+
+// One series on the grid: the value at each grid time, linear between the
+// curve's samples (value(i): the series at curve sample i); after the curve's
+// last sample (padding to a whole record), its last value.
+template <class Value>
+std::vector<double> resample(const std::vector<VolumeSample>& curve, const EdfContents& c,
+                             size_t samples, const Value& value) {
+  std::vector<double> out(samples);
+  size_t j = 0;
+  for (size_t k = 0; k < out.size(); ++k) {
+    if (k >= c.curve_samples) {
+      out[k] = value(curve.size() - 1);
+      continue;
+    }
+    const double t = c.t0_s + static_cast<double>(k) / c.sample_rate_hz;
+    while (j + 2 < curve.size() && curve[j + 1].t_s <= t) ++j;
+    const double f = std::clamp((t - curve[j].t_s) / (curve[j + 1].t_s - curve[j].t_s), 0.0, 1.0);
+    out[k] = value(j) + f * (value(j + 1) - value(j));
+  }
+  return out;
+}
+
+// A signal's physical range: its range widened by 1 % a side (±1 mL when
+// flat), rounded outward to numbers EDF's 8-character fields hold; and the
+// mL of one digital step.
+void set_range(const std::string& where, const std::string& what,
+               const std::vector<double>& samples, double& min, double& max, double& step) {
+  const auto [lo_it, hi_it] = std::minmax_element(samples.begin(), samples.end());
+  const double lo = *lo_it, hi = *hi_it;
+  const double margin = hi > lo ? 0.01 * (hi - lo) : 1.0;
+  min = header_number(lo - margin, false);
+  max = header_number(hi + margin, true);
+  if (!std::isfinite(min) || !std::isfinite(max))
+    fail(where,
+         what + " " + fmt(lo) + "…" + fmt(hi) + " mL do not fit EDF's 8-character header fields");
+  step = (max - min) / (kDigitalMax - kDigitalMin);
+}
+
 EdfContents plan(const std::string& where, const std::vector<VolumeSample>& curve,
                  const BreathSummary& breaths, const std::vector<EdfAnnotation>& extra,
-                 const EdfOptions& o) {
+                 const EdfOptions& o, const RegionalCurves* regions) {
   if (curve.size() < 2)
     fail(where, curve.empty() ? "the curve is empty; EDF+ needs at least 2 samples"
                               : "the curve has 1 sample; EDF+ needs at least 2");
@@ -120,6 +174,17 @@ EdfContents plan(const std::string& where, const std::vector<VolumeSample>& curv
                         fmt(s.t_s) + " s)");
       intervals.push_back(s.t_s - curve[i - 1].t_s);
     }
+  }
+  const std::vector<RegionSeries> region_series = regional_series(regions);
+  for (const RegionSeries& r : region_series) {
+    if (r.values->size() != curve.size())
+      fail(where, std::string("regional curve ") + r.field + " has " +
+                      std::to_string(r.values->size()) + " values; the curve has " +
+                      std::to_string(curve.size()) + " samples");
+    for (size_t i = 0; i < r.values->size(); ++i)
+      if (!std::isfinite((*r.values)[i]))
+        fail(where, std::string("regional curve ") + r.field + " value " + std::to_string(i) +
+                        " is not finite");
   }
   std::vector<double> sorted = intervals;
   std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
@@ -154,29 +219,18 @@ EdfContents plan(const std::string& where, const std::vector<VolumeSample>& curv
   c.curve_samples = static_cast<size_t>(covered);
   c.records = static_cast<long long>((c.curve_samples + c.samples_per_record - 1) /
                                      static_cast<size_t>(c.samples_per_record));
-  c.volume_ml.resize(static_cast<size_t>(c.records) * static_cast<size_t>(c.samples_per_record));
-  size_t j = 0;
-  for (size_t k = 0; k < c.volume_ml.size(); ++k) {
-    if (k >= c.curve_samples) {
-      c.volume_ml[k] = curve.back().volume_ml;
-      continue;
-    }
-    const double t = c.t0_s + static_cast<double>(k) / c.sample_rate_hz;
-    while (j + 2 < curve.size() && curve[j + 1].t_s <= t) ++j;
-    const VolumeSample &a = curve[j], &b = curve[j + 1];
-    const double f = std::clamp((t - a.t_s) / (b.t_s - a.t_s), 0.0, 1.0);
-    c.volume_ml[k] = a.volume_ml + f * (b.volume_ml - a.volume_ml);
+  const size_t samples = static_cast<size_t>(c.records) * static_cast<size_t>(c.samples_per_record);
+  c.volume_ml = resample(curve, c, samples, [&](size_t i) { return curve[i].volume_ml; });
+  set_range(where, "the curve's volumes", c.volume_ml, c.physical_min_ml, c.physical_max_ml,
+            c.step_ml);
+  for (const RegionSeries& r : region_series) {
+    EdfRegionSignal sig;
+    sig.label = r.label;
+    sig.samples_ml = resample(curve, c, samples, [&](size_t i) { return (*r.values)[i]; });
+    set_range(where, std::string("the ") + r.label + " curve's volumes", sig.samples_ml,
+              sig.physical_min_ml, sig.physical_max_ml, sig.step_ml);
+    c.regions.push_back(std::move(sig));
   }
-
-  const auto [lo_it, hi_it] = std::minmax_element(c.volume_ml.begin(), c.volume_ml.end());
-  const double lo = *lo_it, hi = *hi_it;
-  const double margin = hi > lo ? 0.01 * (hi - lo) : 1.0;
-  c.physical_min_ml = header_number(lo - margin, false);
-  c.physical_max_ml = header_number(hi + margin, true);
-  if (!std::isfinite(c.physical_min_ml) || !std::isfinite(c.physical_max_ml))
-    fail(where, "the curve's volumes " + fmt(lo) + "…" + fmt(hi) +
-                    " mL do not fit EDF's 8-character header fields");
-  c.step_ml = (c.physical_max_ml - c.physical_min_ml) / (kDigitalMax - kDigitalMin);
 
   for (const BreathEvent& e : breaths.breaths) {
     c.annotations.push_back({e.t_start_s, e.t_peak_s - e.t_start_s, kEdfInspiration});
@@ -228,14 +282,15 @@ std::mutex edflib_mutex;  // EDFlib's table of open files is not thread-safe
 }  // namespace
 
 EdfContents plan_edf_plus(const std::vector<VolumeSample>& curve, const BreathSummary& breaths,
-                          const std::vector<EdfAnnotation>& extra, const EdfOptions& options) {
-  return plan("EDF+ export", curve, breaths, extra, options);
+                          const std::vector<EdfAnnotation>& extra, const EdfOptions& options,
+                          const RegionalCurves* regions) {
+  return plan("EDF+ export", curve, breaths, extra, options, regions);
 }
 
 EdfContents write_edf_plus(const std::string& path, const std::vector<VolumeSample>& curve,
                            const BreathSummary& breaths, const std::vector<EdfAnnotation>& extra,
-                           const EdfOptions& o) {
-  const EdfContents c = plan(path, curve, breaths, extra, o);
+                           const EdfOptions& o, const RegionalCurves* regions) {
+  const EdfContents c = plan(path, curve, breaths, extra, o, regions);
   const long long file_start =
       file_start_ticks(path, o, curve.front().t_s, std::llround(c.t0_s * kTicksPerS));
   int y = 0, mo = 0, d = 0;
@@ -246,7 +301,8 @@ EdfContents write_edf_plus(const std::string& path, const std::vector<VolumeSamp
   const std::string tmp = path + ".tmp." + std::to_string(::getpid());
   std::lock_guard<std::mutex> lock(edflib_mutex);
   errno = 0;
-  const int h = edfopen_file_writeonly(tmp.c_str(), EDFLIB_FILETYPE_EDFPLUS, 1);
+  const int h = edfopen_file_writeonly(tmp.c_str(), EDFLIB_FILETYPE_EDFPLUS,
+                                       1 + static_cast<int>(c.regions.size()));
   if (h < 0)
     fail(path, std::string("cannot write: ") + (errno ? std::strerror(errno) : edflib_error(h)));
   bool open = true;
@@ -263,16 +319,30 @@ EdfContents write_edf_plus(const std::string& path, const std::vector<VolumeSamp
   check(edf_set_number_of_annotation_signals(h, annotation_signals), "annotation signal count");
   check(edf_set_datarecord_duration(h, static_cast<int>(std::llround(c.data_record_s * 1e5))),
         "data record duration");
-  check(edf_set_samplefrequency(h, 0, c.samples_per_record), "samples per record");
-  // EDFlib prints header numbers cut (not rounded) to 8 characters: nudged
-  // away from zero, the printed text is the exact decimal planned.
-  check(edf_set_physical_minimum(h, 0, c.physical_min_ml * (1 + 1e-11)), "physical minimum");
-  check(edf_set_physical_maximum(h, 0, c.physical_max_ml * (1 + 1e-11)), "physical maximum");
-  check(edf_set_digital_minimum(h, 0, kDigitalMin), "digital minimum");
-  check(edf_set_digital_maximum(h, 0, kDigitalMax), "digital maximum");
-  check(edf_set_label(h, 0, "Volume"), "label");
-  check(edf_set_physical_dimension(h, 0, "mL"), "physical dimension");
-  check(edf_set_transducer(h, 0, "depth cameras"), "transducer");
+  // The signals in the file's order: Volume, then the regions.
+  struct Signal {
+    const char* label;
+    const std::vector<double>* samples;
+    double min, max, step;
+  };
+  std::vector<Signal> signals = {
+      {"Volume", &c.volume_ml, c.physical_min_ml, c.physical_max_ml, c.step_ml}};
+  for (const EdfRegionSignal& r : c.regions)
+    signals.push_back(
+        {r.label.c_str(), &r.samples_ml, r.physical_min_ml, r.physical_max_ml, r.step_ml});
+  for (int i = 0; i < static_cast<int>(signals.size()); ++i) {
+    const Signal& sig = signals[static_cast<size_t>(i)];
+    check(edf_set_samplefrequency(h, i, c.samples_per_record), "samples per record");
+    // EDFlib prints header numbers cut (not rounded) to 8 characters: nudged
+    // away from zero, the printed text is the exact decimal planned.
+    check(edf_set_physical_minimum(h, i, sig.min * (1 + 1e-11)), "physical minimum");
+    check(edf_set_physical_maximum(h, i, sig.max * (1 + 1e-11)), "physical maximum");
+    check(edf_set_digital_minimum(h, i, kDigitalMin), "digital minimum");
+    check(edf_set_digital_maximum(h, i, kDigitalMax), "digital maximum");
+    check(edf_set_label(h, i, sig.label), "label");
+    check(edf_set_physical_dimension(h, i, "mL"), "physical dimension");
+    check(edf_set_transducer(h, i, "depth cameras"), "transducer");
+  }
   check(edf_set_startdatetime(h, y, mo, d, static_cast<int>(day_s / 3600),
                               static_cast<int>(day_s / 60 % 60), static_cast<int>(day_s % 60)),
         "start date and time");
@@ -286,14 +356,17 @@ EdfContents write_edf_plus(const std::string& path, const std::vector<VolumeSamp
     check(edf_set_recording_additional(h, o.recording.c_str()), "recording text");
 
   std::vector<short> record(static_cast<size_t>(c.samples_per_record));
-  for (long long r = 0; r < c.records; ++r) {
-    for (size_t i = 0; i < record.size(); ++i) {
-      const double v = c.volume_ml[static_cast<size_t>(r) * record.size() + i];
-      const long k = std::lround((v - c.physical_min_ml) / c.step_ml);
-      record[i] = static_cast<short>(std::clamp<long>(k + kDigitalMin, kDigitalMin, kDigitalMax));
+  // A data record holds each signal's samples in turn, in signal order.
+  for (long long r = 0; r < c.records; ++r)
+    for (const Signal& sig : signals) {
+      for (size_t i = 0; i < record.size(); ++i) {
+        const double v = (*sig.samples)[static_cast<size_t>(r) * record.size() + i];
+        const long k = std::lround((v - sig.min) / sig.step);
+        record[i] = static_cast<short>(std::clamp<long>(k + kDigitalMin, kDigitalMin, kDigitalMax));
+      }
+      if (edfwrite_digital_short_samples(h, record.data()) != 0)
+        abandon("write failed (disk full?)");
     }
-    if (edfwrite_digital_short_samples(h, record.data()) != 0) abandon("write failed (disk full?)");
-  }
   for (const EdfAnnotation& a : c.annotations) {
     const long long onset = std::max(0LL, ticks(a.t_s - c.t0_s));
     const long long duration = a.duration_s ? ticks(*a.duration_s) : -1;

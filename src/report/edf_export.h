@@ -3,8 +3,10 @@
 /// file (edfplus.info) that EDFbrowser, MNE-Python and sleep/EEG software open.
 /// Written with Debian's EDFlib; docs/exports.md says what the file holds.
 ///
-/// The file holds one signal, "Volume" in mL, on a uniform grid (EDF needs a
-/// fixed rate; camera frames jitter and drop), 16-bit, and EDF+ annotations:
+/// The file holds the signal "Volume" in mL, on a uniform grid (EDF needs a
+/// fixed rate; camera frames jitter and drop), 16-bit; with regional curves
+/// (issue 17) "Thorax", "Abdomen" and, when given, "Left", "Right" after it,
+/// on the same grid; and EDF+ annotations:
 ///   "Inspiration"     at each breath's t_start_s, lasting until t_peak_s;
 ///   "Expiration"      at each breath's t_peak_s, lasting until t_end_s;
 ///   "Motion artefact" at each BreathSummary::artefacts_s (an instant);
@@ -17,6 +19,7 @@
 #include <vector>
 
 #include "breath/breath_analysis.h"
+#include "breath/regional_breaths.h"
 #include "io/types.h"
 
 namespace breathcam {
@@ -64,6 +67,16 @@ struct EdfAnnotation {
   std::string text;
 };
 
+/// A regional signal after Volume, on Volume's grid, resampled and ranged as
+/// Volume is: its own physical range, so that each region keeps 16 bits.
+struct EdfRegionSignal {
+  std::string label;  ///< "Thorax", "Abdomen", "Left" or "Right"
+  /// EdfContents::volume_ml's grid: interpolated alike, padded with the last value.
+  std::vector<double> samples_ml;
+  double physical_min_ml = 0, physical_max_ml = 0;
+  double step_ml = 0;  ///< (max − min) / 65535
+};
+
 /// What the file holds, on the curve's clock; write_edf_plus returns it.
 struct EdfContents {
   /// Sample k of the signal is at t0_s + k / sample_rate_hz. t0_s is the
@@ -90,6 +103,9 @@ struct EdfContents {
   /// mL per digital step: (max − min) / 65535. Each sample is stored rounded
   /// to the nearest step (at most half a step off).
   double step_ml = 0;
+  /// The regional signals, in the file's order after Volume: Thorax, Abdomen,
+  /// then Left, Right when the curves have them. Empty without regions.
+  std::vector<EdfRegionSignal> regions;
   /// Every annotation in the file, in onset order (ties: the analysis's, the
   /// gaps', then the caller's, each in their order).
   std::vector<EdfAnnotation> annotations;
@@ -99,10 +115,12 @@ struct EdfContents {
 /// curve: ≥ 2 samples, t_s strictly increasing, all finite; each sample's
 /// value at t_s (VolumeSample::taps are not used). Every annotation's onset
 /// must lie on the file (from the curve's first sample to the file's end);
-/// a duration may run past it. Throws Error("EDF+ export: <what>") on bad input.
+/// a duration may run past it. regions: none (nullptr), or the curve's
+/// regional curves, one finite value a curve sample (thorax and abdomen; left
+/// and right both or neither). Throws Error("EDF+ export: <what>") on bad input.
 EdfContents plan_edf_plus(const std::vector<VolumeSample>& curve, const BreathSummary& breaths,
                           const std::vector<EdfAnnotation>& extra = {},
-                          const EdfOptions& options = {});
+                          const EdfOptions& options = {}, const RegionalCurves* regions = nullptr);
 
 /// Writes plan_edf_plus's contents to `path` as EDF+ (continuous, "EDF+C"),
 /// atomically (a temporary file beside it, renamed over it), and returns
@@ -113,6 +131,6 @@ EdfContents plan_edf_plus(const std::vector<VolumeSample>& curve, const BreathSu
 EdfContents write_edf_plus(const std::string& path, const std::vector<VolumeSample>& curve,
                            const BreathSummary& breaths,
                            const std::vector<EdfAnnotation>& extra = {},
-                           const EdfOptions& options = {});
+                           const EdfOptions& options = {}, const RegionalCurves* regions = nullptr);
 
 }  // namespace breathcam

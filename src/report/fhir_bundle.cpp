@@ -31,6 +31,10 @@ constexpr const char* kUcum = "http://unitsofmeasure.org";
 constexpr const char* kCategory = "http://terminology.hl7.org/CodeSystem/observation-category";
 constexpr const char* kAbsent = "http://terminology.hl7.org/CodeSystem/data-absent-reason";
 constexpr const char* kRespRateProfile = "http://hl7.org/fhir/StructureDefinition/resprate";
+/// breathcam's own codes, for the regional figures that no LOINC or SNOMED CT
+/// code was found for (docs/fhir.md). A placeholder canonical URL (.example is
+/// reserved, RFC 2606): a deployment that publishes a CodeSystem uses its own.
+constexpr const char* kBreathcamCodes = "http://breathcam.example/fhir/CodeSystem/breathcam";
 
 /// One figure of the report as an Observation; the codes' sources are in docs/fhir.md.
 struct Figure {
@@ -41,8 +45,10 @@ struct Figure {
   const char* display;
   const char* ucum;
   const char* unit;
-  int decimals;     ///< the value is written rounded to this many decimals
-  bool vital_sign;  ///< category vital-signs (else exam) and, when complete, the profile
+  int decimals;             ///< the value is written rounded to this many decimals
+  bool vital_sign;          ///< category vital-signs (else exam) and, when complete, the profile
+  std::string method = {};  ///< added to the shared method text
+  std::vector<std::string> notes = {};  ///< after the shared notes
 };
 
 std::vector<Figure> figures(const BreathSummary& b) {
@@ -59,6 +65,43 @@ std::vector<Figure> figures(const BreathSummary& b) {
       {"minute-volume", b.minute_volume_l_min, kLoinc, "20139-2", "Volume expired 1 minute",
        "L/min", "L/min", 2, false},
   };
+}
+
+// The regional figures (issue 17, docs/regions.md), with regions: the thorax's
+// share and the phase angle always (absent when not measured), the left
+// side's when the regional curves have sides (breathcam's own always do; a
+// belt pair has none, and an Observation that says so would be noise).
+std::vector<Figure> regional_figures(const ReportContext::Regions& g) {
+  const RegionalSummary& a = g.analysis;
+  const std::vector<std::string>& warnings = a.warnings;  // the regions' own, as in report.json
+  bool sides = g.geometry || a.left_share_pct.has_value();
+  for (const RegionalBreath& b : a.breaths) sides = sides || b.left_ml.has_value();
+  std::vector<std::string> phase_notes = warnings;
+  if (const int n = a.synchronous + a.asynchronous + a.paradoxical; n > 0)
+    phase_notes.insert(phase_notes.begin(),
+                       "breaths by phase relation: " + std::to_string(a.synchronous) +
+                           " synchronous, " + std::to_string(a.asynchronous) + " asynchronous, " +
+                           std::to_string(a.paradoxical) + " paradoxical (of " + std::to_string(n) +
+                           " with an angle)");
+  std::vector<Figure> f = {
+      {"thorax-share", a.thorax_share_pct, kBreathcamCodes, "thorax-share-vt",
+       "Thorax share of tidal volume", "%", "%", 1, false,
+       "; the thorax's share of each breath's volume change, thorax / (thorax + abdomen), "
+       "the mean over the breaths",
+       warnings},
+  };
+  if (sides)
+    f.push_back({"left-share", a.left_share_pct, kBreathcamCodes, "left-share-vt",
+                 "Patient's left side share of tidal volume", "%", "%", 1, false,
+                 "; the patient's left side's share of each breath's volume change, left / "
+                 "(left + right), the mean over the breaths",
+                 warnings});
+  f.push_back({"taa-phase-angle", a.taa_deg, kBreathcamCodes, "taa-phase-angle",
+               "Thoraco-abdominal phase angle", "deg", "degrees", 0, false,
+               "; each breath's phase angle from the lag of the thorax and abdomen curves' "
+               "cross-correlation, averaged on the circle, folded to 0-180 degrees",
+               phase_notes});
+  return f;
 }
 
 // FHIR strings are non-empty; JSON Schema validators (JavaScript's \S) also
@@ -141,8 +184,11 @@ Json observation(const Figure& f, const std::string& uuid, const Shared& s) {
     reason["text"] = f.value ? "not a finite number" : "not measurable from this recording";
     o["dataAbsentReason"] = reason;
   }
-  if (!s.notes.empty()) o["note"] = s.notes;
-  o["method"] = {{"text", s.method}};
+  Json notes = s.notes;
+  for (const std::string& n : f.notes)
+    if (const std::string text = fhir_string(n); !text.empty()) notes.push_back({{"text", text}});
+  if (!notes.empty()) o["note"] = std::move(notes);
+  o["method"] = {{"text", s.method + f.method}};
   o["device"] = s.device_ref;
   return o;
 }
@@ -225,7 +271,12 @@ std::string fhir_bundle_json(const ReportContext& c, const BreathSummary& b,
     add(uuid, device(uuid, name, "user-friendly-name", "", "urn:uuid:" + system_uuid));
   }
   s.device_ref = {{"reference", "urn:uuid:" + system_uuid}, {"display", "breathcam " + version}};
-  for (const Figure& f : figures(b)) {
+  std::vector<Figure> all = figures(b);
+  if (c.regions) {
+    const std::vector<Figure> regional = regional_figures(*c.regions);
+    all.insert(all.end(), regional.begin(), regional.end());
+  }
+  for (const Figure& f : all) {
     const std::string uuid = uuid_of(std::string("Observation/") + f.key);
     add(uuid, observation(f, uuid, s));
   }

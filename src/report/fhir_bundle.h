@@ -3,7 +3,9 @@
 /// rate, tidal volume, inspiratory and expiratory time, I:E and minute volume,
 /// each with its code and UCUM unit, measured by a breathcam Device made of
 /// the cameras used; a figure the analysis could not measure carries a
-/// dataAbsentReason instead of a value.
+/// dataAbsentReason instead of a value. With ReportContext::regions also the
+/// regional figures (issue 17): the thorax's and the patient's left side's
+/// share of Vt and the thoraco-abdominal phase angle, in breathcam's own codes.
 #include <string>
 
 #include "breath/breath_analysis.h"

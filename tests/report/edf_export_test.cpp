@@ -3,6 +3,7 @@
 #include <edflib.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <memory>
@@ -19,7 +20,8 @@ using test::edf_truth_ml;
 /// A file as EDFlib's reader sees it.
 struct EdfFile {
   std::unique_ptr<edf_hdr_struct> hdr = std::make_unique<edf_hdr_struct>();
-  std::vector<double> volume_ml;             // physical samples
+  std::vector<double> volume_ml;             // physical samples of the first signal
+  std::vector<std::vector<double>> signals;  // every signal's, in order (volume_ml first)
   std::vector<edf_annotation_struct> notes;  // onsets from the file's start, 100 ns
 };
 
@@ -30,12 +32,13 @@ EdfFile read_edf(const std::string& path) {
     return f;
   }
   const int h = f.hdr->handle;
-  if (f.hdr->edfsignals == 1) {
-    f.volume_ml.resize(static_cast<size_t>(f.hdr->signalparam[0].smp_in_file));
-    const int n =
-        edfread_physical_samples(h, 0, static_cast<int>(f.volume_ml.size()), f.volume_ml.data());
-    EXPECT_EQ(n, static_cast<int>(f.volume_ml.size()));
+  for (int i = 0; i < f.hdr->edfsignals; ++i) {
+    std::vector<double> v(static_cast<size_t>(f.hdr->signalparam[i].smp_in_file));
+    const int n = edfread_physical_samples(h, i, static_cast<int>(v.size()), v.data());
+    EXPECT_EQ(n, static_cast<int>(v.size())) << "signal " << i;
+    f.signals.push_back(std::move(v));
   }
+  if (!f.signals.empty()) f.volume_ml = f.signals[0];
   for (long long i = 0; i < f.hdr->annotations_in_file; ++i) {
     edf_annotation_struct a{};
     EXPECT_EQ(edf_get_annotation(h, static_cast<int>(i), &a), 0);
@@ -178,6 +181,151 @@ TEST(EdfExport, ExportsTheBreathsTheAnalysisFinds) {
   const double t0 = std::ceil(s.curve.front().t_s * 1e4) / 1e4;
   for (size_t i = 0; i < starts.size(); ++i)
     EXPECT_NEAR(t0 + starts[i], b.breaths[i].t_start_s, kTimeTolS);
+}
+
+// The sample curve's regions in closed form: thorax 0.6 V and abdomen 0.4 V
+// of the sine; the patient's left 0.55 V + 20 cos(2πt/4) mL (a quarter period
+// ahead of the sine's own share), the right the rest. Each sums to V exactly.
+RegionalCurves sample_regions(const std::vector<VolumeSample>& curve) {
+  RegionalCurves r;
+  for (const VolumeSample& s : curve) {
+    const double side = 20 * std::cos(2 * test::kEdfPi * s.t_s / test::kEdfPeriodS);
+    r.thorax_ml.push_back(0.6 * s.volume_ml);
+    r.abdomen_ml.push_back(0.4 * s.volume_ml);
+    r.left_ml.push_back(0.55 * s.volume_ml + side);
+    r.right_ml.push_back(0.45 * s.volume_ml - side);
+  }
+  return r;
+}
+
+TEST(EdfExport, RegionalCurvesAreSignalsAfterVolume) {
+  test::TempDir dir;
+  const auto s = edf_sample();
+  const RegionalCurves regions = sample_regions(s.curve);
+  const std::string path = dir / "regions.edf";
+  const EdfContents c = write_edf_plus(path, s.curve, s.breaths, s.alarms, s.options, &regions);
+  ASSERT_EQ(c.regions.size(), 4u);
+  const char* const labels[] = {"Thorax", "Abdomen", "Left", "Right"};
+  const EdfFile f = read_edf(path);
+  ASSERT_EQ(f.hdr->edfsignals, 5);
+  ASSERT_EQ(f.signals.size(), 5u);
+  EXPECT_STREQ(f.hdr->signalparam[0].label, "Volume          ");
+  for (size_t i = 0; i < 4; ++i) {
+    SCOPED_TRACE(labels[i]);
+    const EdfRegionSignal& r = c.regions[i];
+    const edf_param_struct& p = f.hdr->signalparam[i + 1];
+    EXPECT_EQ(r.label, labels[i]);
+    EXPECT_EQ(std::string(p.label), r.label + std::string(16 - r.label.size(), ' '));
+    EXPECT_STREQ(p.physdimension, "mL      ");
+    EXPECT_EQ(p.smp_in_datarecord, c.samples_per_record);  // Volume's grid
+    EXPECT_EQ(p.dig_min, -32768);
+    EXPECT_EQ(p.dig_max, 32767);
+    EXPECT_NEAR(p.phys_min, r.physical_min_ml, 1e-9);
+    EXPECT_NEAR(p.phys_max, r.physical_max_ml, 1e-9);
+    EXPECT_DOUBLE_EQ(r.step_ml, (r.physical_max_ml - r.physical_min_ml) / 65535);
+    // Its own range, as Volume's: 1 % a side, rounded outward (to 0.001 mL
+    // here, 8 characters of e.g. "1197.123").
+    ASSERT_EQ(r.samples_ml.size(), c.volume_ml.size());
+    const auto [lo, hi] = std::minmax_element(r.samples_ml.begin(), r.samples_ml.end());
+    const double margin = 0.01 * (*hi - *lo);
+    EXPECT_LE(r.physical_min_ml, *lo - margin);
+    EXPECT_GE(r.physical_min_ml, *lo - margin - 1e-3);
+    EXPECT_GE(r.physical_max_ml, *hi + margin);
+    EXPECT_LE(r.physical_max_ml, *hi + margin + 1e-3);
+    // Read back: the planned samples within half a step.
+    ASSERT_EQ(f.signals[i + 1].size(), r.samples_ml.size());
+    for (size_t k = 0; k < r.samples_ml.size(); ++k)
+      ASSERT_NEAR(f.signals[i + 1][k], r.samples_ml[k], r.step_ml / 2 + 1e-9) << "sample " << k;
+  }
+  // Interpolated as Volume is: thorax and abdomen are 0.6 and 0.4 of Volume's
+  // samples (padding included), the sides add up to them.
+  const std::vector<double>&thorax = f.signals[1], &abdomen = f.signals[2], &left = f.signals[3],
+        &right = f.signals[4];
+  const double st = c.regions[0].step_ml, sa = c.regions[1].step_ml, sl = c.regions[2].step_ml,
+               sr = c.regions[3].step_ml;
+  for (size_t k = 0; k < c.volume_ml.size(); ++k) {
+    ASSERT_NEAR(thorax[k], 0.6 * c.volume_ml[k], st / 2 + 1e-9) << "sample " << k;
+    ASSERT_NEAR(abdomen[k], 0.4 * c.volume_ml[k], sa / 2 + 1e-9) << "sample " << k;
+    ASSERT_NEAR(thorax[k] + abdomen[k], f.volume_ml[k], (st + sa + c.step_ml) / 2 + 1e-9) << k;
+    ASSERT_NEAR(left[k] + right[k], f.volume_ml[k], (sl + sr + c.step_ml) / 2 + 1e-9) << k;
+  }
+  // The left side against its closed form, within linear interpolation's
+  // error (h²/8 · max|L''|, h ≤ 3 frames) away from the gap.
+  const double w = 2 * test::kEdfPi / test::kEdfPeriodS;
+  const double tol = 0.1047 * 0.1047 / 8 * (0.55 * test::kEdfAmplitudeMl + 20) * w * w + sl / 2;
+  for (size_t k = 0; k < c.curve_samples; ++k) {
+    const double t = c.t0_s + static_cast<double>(k) / c.sample_rate_hz;
+    if (t >= s.gap_start_s && t <= s.gap_end_s) continue;
+    ASSERT_NEAR(left[k], 0.55 * edf_truth_ml(t) + 20 * std::cos(w * t), tol) << "t " << t;
+  }
+  // The annotations are the same as without regions.
+  const EdfContents plain = plan_edf_plus(s.curve, s.breaths, s.alarms, s.options);
+  ASSERT_EQ(f.notes.size(), plain.annotations.size());
+  for (size_t i = 0; i < f.notes.size(); ++i)
+    EXPECT_EQ(std::string(f.notes[i].annotation), plain.annotations[i].text);
+  EXPECT_EQ(plain.regions.size(), 0u);
+}
+
+// Each regional signal has its own physical range: a region that is the whole
+// curve gets Volume's, a flat one ±1 mL; thorax and abdomen only (a belt
+// pair) give no Left and Right.
+TEST(EdfExport, EachRegionHasItsOwnRange) {
+  test::TempDir dir;
+  std::vector<VolumeSample> curve;
+  RegionalCurves r;
+  for (int i = 0; i < 50; ++i) {
+    curve.emplace_back(i / 10.0, 800 + 40 * std::sin(i * 0.4));
+    r.thorax_ml.push_back(curve.back().volume_ml);
+    r.abdomen_ml.push_back(5);
+  }
+  const EdfContents c = write_edf_plus(dir / "belt.edf", curve, {}, {}, {}, &r);
+  ASSERT_EQ(c.regions.size(), 2u);
+  EXPECT_DOUBLE_EQ(c.regions[0].physical_min_ml, c.physical_min_ml);
+  EXPECT_DOUBLE_EQ(c.regions[0].physical_max_ml, c.physical_max_ml);
+  EXPECT_DOUBLE_EQ(c.regions[1].physical_min_ml, 4);
+  EXPECT_DOUBLE_EQ(c.regions[1].physical_max_ml, 6);
+  const EdfFile f = read_edf(dir / "belt.edf");
+  ASSERT_EQ(f.hdr->edfsignals, 3);
+  EXPECT_STREQ(f.hdr->signalparam[2].label, "Abdomen         ");
+  EXPECT_NEAR(f.hdr->signalparam[2].phys_min, 4, 1e-9);
+  EXPECT_NEAR(f.hdr->signalparam[2].phys_max, 6, 1e-9);
+  for (size_t k = 0; k < c.volume_ml.size(); ++k) {
+    ASSERT_NEAR(f.signals[1][k], f.volume_ml[k], 1e-9) << k;  // the same range: the same digits
+    ASSERT_NEAR(f.signals[2][k], 5, c.regions[1].step_ml / 2 + 1e-9) << k;
+  }
+  // No regions: the one signal, as before.
+  EXPECT_EQ(write_edf_plus(dir / "none.edf", curve, {}, {}, {}, nullptr).regions.size(), 0u);
+  EXPECT_EQ(read_edf(dir / "none.edf").hdr->edfsignals, 1);
+}
+
+TEST(EdfExport, RefusesRegionalCurvesThatDoNotMatchTheCurve) {
+  test::TempDir dir;
+  const std::vector<VolumeSample> curve = {{0, 1}, {0.5, 2}, {1, 3}};
+  const RegionalCurves good = {{0.5, 1, 1.5}, {0.5, 1, 1.5}, {0.4, 1, 1.6}, {0.6, 1, 1.4}};
+  EXPECT_EQ(plan_edf_plus(curve, {}, {}, {}, &good).regions.size(), 4u);
+  RegionalCurves r = good;
+  r.thorax_ml.pop_back();
+  test::expect_error(
+      [&] { plan_edf_plus(curve, {}, {}, {}, &r); },
+      {"EDF+ export: regional curve thorax_ml has 2 values; the curve has 3 samples"});
+  r = good;
+  r.abdomen_ml.clear();
+  test::expect_error([&] { plan_edf_plus(curve, {}, {}, {}, &r); },
+                     {"regional curve abdomen_ml has 0 values"});
+  r = good;
+  r.right_ml.clear();  // a side without its partner
+  test::expect_error([&] { plan_edf_plus(curve, {}, {}, {}, &r); },
+                     {"regional curve right_ml has 0 values; the curve has 3 samples"});
+  r = good;
+  r.left_ml[2] = INFINITY;
+  test::expect_error([&] { plan_edf_plus(curve, {}, {}, {}, &r); },
+                     {"regional curve left_ml value 2 is not finite"});
+  r = good;
+  r.abdomen_ml[1] = NAN;
+  const std::string path = dir / "bad.edf";
+  test::expect_error([&] { write_edf_plus(path, curve, {}, {}, {}, &r); },
+                     {path + ": regional curve abdomen_ml value 1 is not finite"});
+  EXPECT_FALSE(std::filesystem::exists(path));
 }
 
 TEST(EdfExport, SampleRateIsTheMedianRateInWholeSamplesPerRecord) {

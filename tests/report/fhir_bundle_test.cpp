@@ -115,6 +115,128 @@ TEST(FhirBundle, NullFiguresGetADataAbsentReasonAndNoValue) {
   EXPECT_TRUE(q.obs.at("9279-1").contains("valueQuantity"));
 }
 
+constexpr const char* kBreathcamCodes = "http://breathcam.example/fhir/CodeSystem/breathcam";
+
+// A processed session's regions (breathcam's own grid split: with sides).
+ReportContext with_regions() {
+  ReportContext c = context();
+  ReportContext::Regions g;
+  g.geometry = true;
+  g.analysis.thorax_share_pct = 38.46;
+  g.analysis.thorax_share_sd_pct = 4.2;
+  g.analysis.left_share_pct = 51.23;
+  g.analysis.taa_deg = 23.6;
+  g.analysis.synchronous = 10;
+  g.analysis.asynchronous = 3;
+  g.analysis.paradoxical = 1;
+  g.analysis.warnings = {"regions: thorax share varies"};
+  c.regions = g;
+  return c;
+}
+
+TEST(FhirBundle, RegionalFiguresAreObservationsInBreathcamCodes) {
+  const Parsed p = parse(fhir_bundle_json(with_regions(), measured()));
+  ASSERT_EQ(p.obs.size(), 9u);
+  // code → {display, UCUM code, unit, value as written}
+  const std::map<std::string, std::tuple<std::string, std::string, std::string, double>> want = {
+      {"thorax-share-vt", {"Thorax share of tidal volume", "%", "%", 38.5}},
+      {"left-share-vt", {"Patient's left side share of tidal volume", "%", "%", 51.2}},
+      {"taa-phase-angle", {"Thoraco-abdominal phase angle", "deg", "degrees", 24}}};
+  for (const auto& [code, w] : want) {
+    SCOPED_TRACE(code);
+    ASSERT_EQ(p.obs.count(code), 1u);
+    const json& o = p.obs.at(code);
+    EXPECT_EQ(o["status"], "final");
+    EXPECT_EQ(o["code"]["coding"][0]["system"], kBreathcamCodes);
+    EXPECT_EQ(o["code"]["coding"][0]["display"], std::get<0>(w));
+    EXPECT_EQ(o["code"]["text"], std::get<0>(w));
+    const json& q = o["valueQuantity"];
+    EXPECT_EQ(q["system"], "http://unitsofmeasure.org");
+    EXPECT_EQ(q["code"], std::get<1>(w));
+    EXPECT_EQ(q["unit"], std::get<2>(w));
+    EXPECT_DOUBLE_EQ(q["value"].get<double>(), std::get<3>(w));
+    EXPECT_FALSE(o.contains("dataAbsentReason"));
+    EXPECT_EQ(o["category"][0]["coding"][0]["code"], "exam");
+    EXPECT_FALSE(o.contains("meta"));
+    EXPECT_EQ(o["device"]["reference"], p.bundle["entry"][0]["fullUrl"]);
+    // The shared notes, then the regions' own warning.
+    const json& notes = o["note"];
+    EXPECT_NE(notes[0]["text"].get<std::string>().find("quality 0.93"), std::string::npos);
+    EXPECT_EQ(notes[1]["text"], "cam1 dropped 3 frames");
+    EXPECT_EQ(notes[2]["text"], code == "taa-phase-angle"
+                                    ? "breaths by phase relation: 10 synchronous, 3 "
+                                      "asynchronous, 1 paradoxical (of 14 with an angle)"
+                                    : "regions: thorax share varies");
+    EXPECT_EQ(notes.back()["text"], "regions: thorax share varies");
+    EXPECT_EQ(notes.size(), code == "taa-phase-angle" ? 4u : 3u);
+    EXPECT_EQ(o["method"]["text"].get<std::string>().rfind(
+                  "Breaths on the torso's volume-time curve from depth cameras (breathcam, "
+                  "method heightfield); ",
+                  0),
+              0u);
+  }
+  EXPECT_NE(
+      p.obs.at("taa-phase-angle")["method"]["text"].get<std::string>().find("cross-correlation"),
+      std::string::npos);
+  // The breath figures keep their notes: the regions' warnings are the regional Observations'.
+  EXPECT_EQ(p.obs.at("9279-1")["note"].size(), 2u);
+  // After the six breath figures, in this order.
+  std::vector<std::string> order;
+  for (const json& e : p.bundle["entry"])
+    if (e["resource"]["resourceType"] == "Observation")
+      order.push_back(e["resource"]["code"]["coding"][0]["code"]);
+  ASSERT_EQ(order.size(), 9u);
+  EXPECT_EQ(order[6], "thorax-share-vt");
+  EXPECT_EQ(order[7], "left-share-vt");
+  EXPECT_EQ(order[8], "taa-phase-angle");
+  // The regions are part of the report the bundle's id derives from.
+  EXPECT_NE(p.bundle["id"], parse(fhir_bundle_json(context(), measured())).bundle["id"]);
+  EXPECT_EQ(fhir_bundle_json(with_regions(), measured()),
+            fhir_bundle_json(with_regions(), measured()));
+}
+
+TEST(FhirBundle, RegionalFiguresOnlyWithRegions) {
+  // No regions: the six breath figures, nothing in breathcam's codes.
+  const Parsed none = parse(fhir_bundle_json(context(), measured()));
+  ASSERT_EQ(none.obs.size(), 6u);
+  for (const auto& [code, o] : none.obs)
+    EXPECT_NE(o["code"]["coding"][0]["system"], kBreathcamCodes) << code;
+
+  // Regions, nothing measured (no breath): a dataAbsentReason for each, and
+  // breathcam's own split still has sides.
+  ReportContext c = with_regions();
+  c.regions->analysis = {};
+  const Parsed empty = parse(fhir_bundle_json(c, measured()));
+  ASSERT_EQ(empty.obs.size(), 9u);
+  for (const char* code : {"thorax-share-vt", "left-share-vt", "taa-phase-angle"}) {
+    SCOPED_TRACE(code);
+    const json& o = empty.obs.at(code);
+    EXPECT_FALSE(o.contains("valueQuantity"));
+    EXPECT_EQ(o["dataAbsentReason"]["coding"][0]["code"], "unknown");
+    EXPECT_EQ(o["note"].size(), 2u);  // no phase relation counted, no regional warning
+  }
+  c.regions->analysis.taa_deg = std::nan("");
+  EXPECT_TRUE(parse(fhir_bundle_json(c, measured()))
+                  .obs.at("taa-phase-angle")
+                  .contains("dataAbsentReason"));
+
+  // Curves brought in without sides (a belt pair: analyse, no geometry): no
+  // left share at all; with sides (a breath's left_ml), one.
+  c = with_regions();
+  c.regions->geometry = false;
+  c.regions->analysis.left_share_pct.reset();
+  c.regions->analysis.breaths.resize(2);
+  const Parsed belt = parse(fhir_bundle_json(c, measured()));
+  EXPECT_EQ(belt.obs.size(), 8u);
+  EXPECT_EQ(belt.obs.count("left-share-vt"), 0u);
+  EXPECT_EQ(belt.obs.count("thorax-share-vt"), 1u);
+  c.regions->analysis.breaths[1].left_ml = 120;
+  c.regions->analysis.breaths[1].right_ml = 110;
+  const Parsed sides = parse(fhir_bundle_json(c, measured()));
+  ASSERT_EQ(sides.obs.count("left-share-vt"), 1u);
+  EXPECT_TRUE(sides.obs.at("left-share-vt").contains("dataAbsentReason"));
+}
+
 TEST(FhirBundle, DevicesAreBreathcamAndItsCameras) {
   const Parsed p = parse(fhir_bundle_json(context(), measured()));
   ASSERT_EQ(p.devices.size(), 3u);

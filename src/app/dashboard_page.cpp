@@ -34,6 +34,11 @@ const std::string& dashboard_page() {
   .small { display:grid; grid-template-columns: repeat(3, 1fr); gap:12px; margin:8px 18px 0; font-size:20px; font-variant-numeric: tabular-nums; }
   .small > div { background:var(--panel); border-radius:8px; padding:8px 16px; }
   .small .label { color:var(--dim); font-size:14px; margin-right:6px; }
+  .regions { display:flex; align-items:center; gap:18px; margin:8px 18px 0; background:var(--panel); border-radius:8px; padding:6px 16px; font-size:18px; font-variant-numeric: tabular-nums; }
+  .regions .label { color:var(--dim); font-size:14px; margin-right:6px; }
+  .regions.none #taa-needle { visibility:hidden; }
+  .regions.none .figures { color:var(--dim); }
+  #taa-rel.paradoxical { color:#ff7b72; font-weight:600; } #taa-rel.asynchronous { color:var(--warn); } #taa-rel.synchronous { color:#7ee787; }
   #plot { display:block; width:calc(100% - 36px); height:260px; margin:12px 18px; background:var(--panel); border-radius:8px; }
   #log { margin:0 18px 18px; background:var(--panel); border-radius:8px; padding:8px 14px; font-size:14px; max-height:220px; overflow:auto; }
   #log div { padding:2px 0; border-bottom:1px solid #222b35; font-variant-numeric: tabular-nums; }
@@ -53,6 +58,12 @@ const std::string& dashboard_page() {
   <div><span class="label">Expiratory time</span> <span id="te">–</span> s</div>
   <div><span class="label">I:E</span> <span id="ie">–</span></div>
   <div><span class="label">Minute volume</span> <span id="mv">–</span> L/min</div>
+</div>
+<div class="regions none" id="regions">
+  <svg id="taa-dial" viewBox="0 0 120 68" width="132" height="75" role="img" aria-label="thoraco-abdominal phase angle, 0 to 180 degrees"><path d="M10.00,60.00 A50,50 0 0,1 14.68,38.87" stroke="#2ea043" stroke-width="10" fill="none"/><path d="M14.68,38.87 A50,50 0 0,1 60.00,10.00" stroke="#d29922" stroke-width="10" fill="none"/><path d="M60.00,10.00 A50,50 0 0,1 110.00,60.00" stroke="#da3633" stroke-width="10" fill="none"/><text x="4" y="67" font-size="9" fill="#8b98a5">0°</text><text x="96" y="67" font-size="9" fill="#8b98a5">180°</text><line id="taa-needle" x1="60" y1="60" x2="16" y2="60" stroke="#e6edf3" stroke-width="3" stroke-linecap="round"/><circle cx="60" cy="60" r="4" fill="#e6edf3"/></svg>
+  <div class="figures"><div><span class="label">Thoraco-abdominal phase (last minute)</span> <span id="taa">–</span>° <span id="taa-rel"></span></div>
+  <div><span class="label">Thorax share of Vt</span> <span id="thorax">–</span> % <span class="label" style="margin-left:14px">Left side</span> <span id="left">–</span> %</div>
+  <div class="label" id="regions-note">regions: once the thorax–abdomen line is found (the first minute)</div></div>
 </div>
 <canvas id="plot"></canvas>
 <div id="network"></div>
@@ -76,6 +87,26 @@ function showFigures(f) {
   $("vt-last").textContent = f.last_vt_ml != null ? "last breath " + fmt(f.last_vt_ml, 1) : "";
   $("it-last").textContent = f.last_it_s != null ? "last breath " + fmt(f.last_it_s, 2) : "";
   $("breaths").textContent = f.breaths;
+  showRegions(f);
+}
+// The thoraco-abdominal phase on a dial (0° in step, left; 180° paradoxical,
+// right; green / amber / red at the labels' thresholds, 25° and 90°) and the
+// regions' shares; dimmed, with a note, until the monitor has regional curves.
+function showRegions(f) {
+  const taa = f.taa_deg, none = (taa === null || taa === undefined) &&
+    (f.thorax_share_pct === null || f.thorax_share_pct === undefined);
+  $("regions").className = "regions" + (none ? " none" : "");
+  $("regions-note").style.display = none ? "" : "none";
+  $("taa").textContent = fmt(taa, 0);
+  $("taa-rel").textContent = f.phase_relation || "";
+  $("taa-rel").className = f.phase_relation || "";
+  $("thorax").textContent = fmt(f.thorax_share_pct, 0);
+  $("left").textContent = fmt(f.left_share_pct, 0);
+  if (taa !== null && taa !== undefined) {
+    const a = Math.max(0, Math.min(180, taa)) * Math.PI / 180;
+    $("taa-needle").setAttribute("x2", (60 - 44 * Math.cos(a)).toFixed(2));
+    $("taa-needle").setAttribute("y2", (60 - 44 * Math.sin(a)).toFixed(2));
+  }
 }
 function showAlarms() {
   const el = $("alarm"), names = Object.keys(alarms);

@@ -91,10 +91,17 @@ void print_event(const MonitorEvent& e) {
     case K::Breath:
       std::printf(
           "t %7.1f s  breath %3zu  Vt %6.1f mL  IT %.2f s   last minute: RR %s /min  Vt %s mL  "
-          "IT %s s\n",
+          "IT %s s%s\n",
           e.t_s, static_cast<size_t>(f.breaths), e.breath.vt_ml, e.breath.it_s,
           opt("%5.1f", f.rr_bpm).c_str(), opt("%6.1f", f.vt_ml).c_str(),
-          opt("%.2f", f.it_s).c_str());
+          opt("%.2f", f.it_s).c_str(),
+          f.thorax_share_pct || f.taa_deg
+              ? ("  thorax " + opt("%.0f", f.thorax_share_pct) + " %  TAA " +
+                 opt("%.0f", f.taa_deg) + "°" +
+                 (f.phase_relation ? std::string(" ") + phase_relation_name(*f.phase_relation)
+                                   : std::string()))
+                    .c_str()
+              : "");
       break;
     case K::AlarmRaised:
       std::printf("t %7.1f s  ALARM %s: %s\n", e.t_s, e.alarm.c_str(), e.message.c_str());
@@ -369,6 +376,21 @@ void run(const MonitorArgs& a) {
   // (about 10 ms every 0.25 s of stream) never holds up the next frames'
   // volume. What they need of the stage and the source is taken here.
   SerialWorker after_volume;
+  // The regional curves, once the thorax–abdomen line is decided, with their
+  // samples (the stage's k-th region value is its k-th sample's).
+  size_t regions_given = 0;
+  auto fresh_regions = [&] {
+    std::pair<std::vector<VolumeSample>, RegionalCurves> r;
+    const std::vector<RegionVolumes> v = stage.take_regions();
+    const std::vector<VolumeSample>& all = stage.samples();
+    for (size_t k = 0; k < v.size() && regions_given + k < all.size(); ++k) {
+      r.first.push_back(all[regions_given + k]);
+      r.second.thorax_ml.push_back(v[k].thorax_ml), r.second.abdomen_ml.push_back(v[k].abdomen_ml);
+      r.second.left_ml.push_back(v[k].left_ml), r.second.right_ml.push_back(v[k].right_ml);
+    }
+    regions_given += r.first.size();
+    return r;
+  };
   // Ctrl-C (or SIGTERM) ends the stream: everything so far is summarised and written.
   while (!stop_requested()) {
     std::optional<Frame> f = source->next();
@@ -379,6 +401,7 @@ void run(const MonitorArgs& a) {
                                                 std::chrono::duration<double>(f->t_s - *t0)));
     const auto arrived = Clock::now();
     std::vector<VolumeSample> samples = stage.push(*f);
+    auto regions = fresh_regions();
     ++frames;
     const auto out = Clock::now();
     for (const auto& s : samples) {
@@ -399,7 +422,8 @@ void run(const MonitorArgs& a) {
     if (fhir && !samples.empty()) used = stage.cameras_used();
     after_volume.post([&, t = f->t_s, samples = std::move(samples), warnings = std::move(warnings),
                        counts = std::move(counts), stopped = std::move(stopped),
-                       used = std::move(used)] {
+                       used = std::move(used), regions = std::move(regions)] {
+      if (!regions.first.empty()) monitor.add_regions(regions.first, regions.second);
       for (const auto& s : samples) {
         if (bed) bed->sample(s);
         handle(monitor.push(s));
@@ -424,7 +448,12 @@ void run(const MonitorArgs& a) {
     });
   }
   after_volume.drain();
-  for (const auto& s : stage.finish()) handle(monitor.push(s));
+  {
+    const std::vector<VolumeSample> last = stage.finish();
+    const auto regions = fresh_regions();
+    if (!regions.first.empty()) monitor.add_regions(regions.first, regions.second);
+    for (const auto& s : last) handle(monitor.push(s));
+  }
   handle(monitor.finish());
   if (fhir && !monitor.curve().empty()) {
     fhir_context.cameras_used = stage.cameras_used();

@@ -253,6 +253,15 @@ std::vector<std::string> HeightfieldStage::cameras_stopped() const {
   return volume_->cameras_stopped();
 }
 
+std::vector<RegionVolumes> HeightfieldStage::take_regions() {
+  const std::vector<RegionVolumes>* all = regions_ ? regions_->decided_samples() : nullptr;
+  if (!all || all->size() <= regions_taken_) return {};
+  std::vector<RegionVolumes> out(all->begin() + static_cast<std::ptrdiff_t>(regions_taken_),
+                                 all->end());
+  regions_taken_ = all->size();
+  return out;
+}
+
 TorsoRegionCurves HeightfieldStage::regions() {
   if (!regions_) {
     TorsoRegionCurves none;
@@ -467,6 +476,11 @@ void add_pipeline_flags(CLI::App* cmd, PipelineOptions& o, bool with_method) {
          "torso's ends apart (default 1,0)")
       ->expected(2)
       ->delimiter(',');
+  cmd->add_option("--region-split-s", o.regions.split_seconds,
+                  "heightfield: the thorax–abdomen line is found from this much of the start; "
+                  "the live monitor's regional figures begin after it")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 3600.0));
   cmd->add_option_function<double>(
       "--thorax-abdomen-line", [&o](double m) { o.regions.split.line_m = m; },
       "heightfield: the thorax–abdomen line, m along the body (towards the head) from the "

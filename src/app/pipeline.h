@@ -75,6 +75,11 @@ class HeightfieldStage {
   double mean_coverage() const;
   /// The regional curves of the samples so far (options.regions).
   TorsoRegionCurves regions();
+  /// The regional volumes not taken yet, once the thorax–abdomen line is
+  /// decided: the k-th value ever taken belongs to the k-th sample ever given
+  /// out (so the first take after the line is decided holds all the earlier
+  /// samples'). Empty before, without regions, or when they failed.
+  std::vector<RegionVolumes> take_regions();
 
  private:
   std::unique_ptr<HeightfieldVolume> volume_;
@@ -83,6 +88,7 @@ class HeightfieldStage {
   std::vector<VolumeSample> samples_, fresh_;
   double coverage_sum_ = 0;
   int64_t dropped_ = 0, index_ = 0;
+  size_t regions_taken_ = 0;
 };
 
 /// Makes a fresh source of the recording's frames (called again for the

@@ -6,6 +6,7 @@
 
 #include "breath/detail/format.h"
 #include "io/detail/median.h"
+#include "io/error.h"
 
 namespace breathcam {
 
@@ -250,6 +251,7 @@ void BreathMonitor::analyse(std::vector<MonitorEvent>& out, bool final) {
     e.kind = MonitorEvent::Kind::Breath;
     e.t_s = b.t_end_s;
     e.breath = b;
+    e.regional = last_regional_;
     e.figures = figures_;
     out.push_back(e);
     clear("apnea", now, fmt("breathing again from t = %.1f s", b.t_start_s), out);
@@ -281,7 +283,60 @@ void BreathMonitor::update_figures() {
   f.last_it_s = last.it_s;
   if (breaths_.size() >= 2)
     f.last_rr_bpm = 60 / (last.t_peak_s - breaths_[breaths_.size() - 2].t_peak_s);
+  regional_figures(w, f);
   figures_ = f;
+}
+
+void BreathMonitor::add_regions(const std::vector<VolumeSample>& samples, const RegionalCurves& r) {
+  const bool sides = !r.left_ml.empty() || !r.right_ml.empty();
+  for (const std::vector<double>* c : {&r.thorax_ml, &r.abdomen_ml})
+    if (c->size() != samples.size())
+      fail("live regional curves", std::to_string(c->size()) + " values for " +
+                                       std::to_string(samples.size()) + " samples");
+  if (sides && (r.left_ml.size() != samples.size() || r.right_ml.size() != samples.size()))
+    fail("live regional curves", "left and right need one value a sample each");
+  for (size_t i = 0; i < samples.size(); ++i) {
+    if (!region_curve_.empty() && !(samples[i].t_s > region_curve_.back().t_s)) continue;
+    region_curve_.push_back(samples[i]);
+    regions_.thorax_ml.push_back(r.thorax_ml[i]);
+    regions_.abdomen_ml.push_back(r.abdomen_ml[i]);
+    if (sides) regions_.left_ml.push_back(r.left_ml[i]), regions_.right_ml.push_back(r.right_ml[i]);
+  }
+}
+
+void BreathMonitor::regional_figures(const std::vector<const BreathEvent*>& window,
+                                     RollingFigures& f) {
+  last_regional_.reset();
+  if (region_curve_.size() < 8) return;
+  // The window's breaths the regional curves cover (with a margin for the
+  // levels' local fits), and the stretch of the curves around them.
+  const double margin = 0.5;
+  BreathSummary covered;
+  for (const BreathEvent* b : window)
+    if (b->t_start_s - margin >= region_curve_.front().t_s &&
+        b->t_end_s + margin <= region_curve_.back().t_s)
+      covered.breaths.push_back(*b);
+  if (covered.breaths.empty()) return;
+  const auto a = at_or_after(region_curve_, covered.breaths.front().t_start_s - margin);
+  const auto z = at_or_after(region_curve_, covered.breaths.back().t_end_s + margin);
+  const size_t i0 = a - region_curve_.begin(), i1 = z - region_curve_.begin();
+  const std::vector<VolumeSample> curve(a, z);
+  auto part = [&](const std::vector<double>& v) {
+    return v.empty() ? v : std::vector<double>(v.begin() + i0, v.begin() + i1);
+  };
+  const RegionalCurves seg{part(regions_.thorax_ml), part(regions_.abdomen_ml),
+                           part(regions_.left_ml), part(regions_.right_ml)};
+  const RegionalSummary g = analyse_regions(curve, seg, covered, o_.regions);
+  f.thorax_share_pct = g.thorax_share_pct;
+  f.left_share_pct = g.left_share_pct;
+  f.taa_deg = g.taa_deg;
+  if (g.taa_deg)
+    f.phase_relation = *g.taa_deg > o_.regions.phase.paradoxical_deg ? PhaseRelation::Paradoxical
+                       : *g.taa_deg > o_.regions.phase.asynchronous_deg
+                           ? PhaseRelation::Asynchronous
+                           : PhaseRelation::Synchronous;
+  if (window.back()->t_peak_s == covered.breaths.back().t_peak_s)
+    last_regional_ = g.breaths.back();  // the newest breath is covered
 }
 
 }  // namespace breathcam

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "breath/breath_analysis.h"
+#include "breath/regional_breaths.h"
 #include "io/types.h"
 
 namespace breathcam {
@@ -32,6 +33,8 @@ struct BreathMonitorOptions {
   /// takes most of a second to fit, and a window is analysed every
   /// analysis_every_s), so live breaths come from the local extremum fits.
   BreathOptions breath;
+  /// The regional figures of the window (add_regions), as `process` makes them.
+  RegionalOptions regions;
 };
 
 /// Figures over the latest window_s (eq. 4–10 on the breaths whose peaks lie
@@ -44,15 +47,24 @@ struct RollingFigures {
   std::optional<double> last_vt_ml, last_it_s;
   std::optional<double> last_rr_bpm;  ///< 60 / the last peak-to-peak interval
   int breaths = 0;                    ///< in the window
+  /// With regional curves (BreathMonitor::add_regions), over the window's
+  /// breaths that they cover: the thorax's and the patient's left side's
+  /// share of Vt (%), the thoraco-abdominal phase angle (°, the breaths'
+  /// signed angles averaged on the circle) and its label (thresholds of
+  /// BreathMonitorOptions::regions.phase). Null without regional curves.
+  std::optional<double> thorax_share_pct, left_share_pct, taa_deg;
+  std::optional<PhaseRelation> phase_relation;
 };
 
 struct MonitorEvent {
   enum class Kind { Breath, AlarmRaised, AlarmCleared, Warning };
   Kind kind = Kind::Warning;
-  double t_s = 0;          ///< stream time the event refers to
-  std::string alarm;       ///< "apnea", "signal_lost", "motion" (alarms only)
-  std::string message;     ///< human-readable
-  BreathEvent breath;      ///< Kind::Breath
+  double t_s = 0;       ///< stream time the event refers to
+  std::string alarm;    ///< "apnea", "signal_lost", "motion" (alarms only)
+  std::string message;  ///< human-readable
+  BreathEvent breath;   ///< Kind::Breath
+  /// Kind::Breath with regional curves: the breath's regional figures.
+  std::optional<RegionalBreath> regional;
   RollingFigures figures;  ///< after this event
 };
 const char* to_string(MonitorEvent::Kind kind);
@@ -65,6 +77,14 @@ class BreathMonitor {
   /// Stream time passes with no sample (a camera stopped, a gap): checks the
   /// signal-lost and apnea timers.
   std::vector<MonitorEvent> tick(double t_s);
+  /// The regional volumes of samples pushed or about to be (the same t_s and
+  /// whole volume; one value a sample in each of regions' curves, left and
+  /// right both or neither), in time order; a sample not after the last
+  /// given is skipped. They may come late: the live thorax–abdomen line is
+  /// decided after the first minute, and its samples then come at once.
+  /// From then on the rolling figures carry the window's regional figures
+  /// and each breath event its own. Throws Error on curves of other lengths.
+  void add_regions(const std::vector<VolumeSample>& samples, const RegionalCurves& regions);
   /// End of the stream: breaths still waiting for confirmation are emitted.
   std::vector<MonitorEvent> finish();
   /// An alarm the caller detects itself (e.g. "camera_lost" from the volume
@@ -95,6 +115,8 @@ class BreathMonitor {
   void clear(const std::string& alarm, double t, const std::string& message,
              std::vector<MonitorEvent>& out);
   void update_figures();
+  /// The window's regional figures into f, and the latest breath's (last_regional_).
+  void regional_figures(const std::vector<const BreathEvent*>& window, RollingFigures& f);
   bool is_active(const std::string& alarm) const;
 
   BreathMonitorOptions o_;
@@ -103,6 +125,9 @@ class BreathMonitor {
   std::vector<std::pair<double, double>> motion_;  ///< intervals [t0, t1] of motion
   std::vector<std::string> alarms_;                ///< active
   RollingFigures figures_;
+  std::optional<RegionalBreath> last_regional_;  ///< the latest breath's, from update_figures
+  std::vector<VolumeSample> region_curve_;       ///< the samples add_regions gave
+  RegionalCurves regions_;                       ///< their regional volumes
   double next_analysis_ = 0;
   double last_motion_ = -1e300;
   double recent_vt_ml_ = 0;      ///< median Vt of the last 20 breaths, once 3 are known; else 0

@@ -18,7 +18,12 @@ json rolling_figures_json(const RollingFigures& f) {
           {"breaths", f.breaths},
           {"last_rr_bpm", optional_json(f.last_rr_bpm)},
           {"last_vt_ml", optional_json(f.last_vt_ml)},
-          {"last_it_s", optional_json(f.last_it_s)}};
+          {"last_it_s", optional_json(f.last_it_s)},
+          {"thorax_share_pct", optional_json(f.thorax_share_pct)},
+          {"left_share_pct", optional_json(f.left_share_pct)},
+          {"taa_deg", optional_json(f.taa_deg)},
+          {"phase_relation",
+           f.phase_relation ? json(phase_relation_name(*f.phase_relation)) : json(nullptr)}};
 }
 
 json monitor_event_json(const MonitorEvent& e) {
@@ -34,6 +39,15 @@ json monitor_event_json(const MonitorEvent& e) {
                    {"exp_ml", b.exp_ml},
                    {"vt_ml", b.vt_ml},
                    {"it_s", b.it_s}};
+    if (e.regional) {
+      const RegionalBreath& r = *e.regional;
+      json g = {{"thorax_ml", r.thorax_ml}, {"abdomen_ml", r.abdomen_ml}};
+      if (r.left_ml) g["left_ml"] = *r.left_ml;
+      if (r.right_ml) g["right_ml"] = *r.right_ml;
+      g["taa_deg"] = optional_json(r.taa_deg);
+      g["phase_relation"] = r.relation ? json(phase_relation_name(*r.relation)) : json(nullptr);
+      j["breath"]["regions"] = g;
+    }
   }
   j["figures"] = rolling_figures_json(e.figures);
   return j;

@@ -126,6 +126,11 @@ class TorsoRegionRecorder {
   void add(double t_s, const HeightGrid& fused);
   /// The curves so far (the line decided from what came, if not yet).
   TorsoRegionCurves finish();
+  /// Each sample's regional volumes so far, in the order added, once the line
+  /// is decided (after split_seconds); null before, or when the regions failed.
+  const std::vector<RegionVolumes>* decided_samples() const {
+    return decided_ && out_.failed.empty() ? &out_.samples : nullptr;
+  }
 
  private:
   void decide();

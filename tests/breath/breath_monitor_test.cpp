@@ -174,5 +174,79 @@ TEST(BreathMonitor, DuplicatedAndLateSamplesAreIgnored) {
   EXPECT_EQ(m.curve()[1].t_s, 1.1);
 }
 
+// Regional curves arriving late, as the live thorax–abdomen line is decided
+// after its first stretch: breaths before carry no regional figures, those
+// after carry the window's (thorax a·sin x, abdomen b·sin(x − φ): the
+// thorax's share a ÷ (a + b) at φ = 0, the phase angle φ, its label; a
+// thorax sinking as the abdomen rises: 180°, paradoxical).
+TEST(BreathMonitor, RegionalFiguresOnceTheRegionsArrive) {
+  constexpr double kPi = 3.14159265358979323846;
+  struct Case {
+    double a, b, phi_deg, angle_deg;
+    PhaseRelation relation;
+  };
+  for (const Case& c : {Case{0.6, 0.4, 0, 0, PhaseRelation::Synchronous},
+                        Case{0.5, 0.5, 60, 60, PhaseRelation::Asynchronous},
+                        Case{-0.5, 1.5, 0, 180, PhaseRelation::Paradoxical}}) {
+    SCOPED_TRACE(c.phi_deg);
+    const double fps = 15, T = 3, late_s = 20;
+    std::vector<VolumeSample> curve;
+    RegionalCurves regions;
+    for (double t = 0; t < 60; t += 1 / fps) {
+      const double x = 2 * kPi * t / T, phi = c.phi_deg * kPi / 180;
+      const double th = 200 + 40 * c.a * std::sin(x), ab = 200 + 40 * c.b * std::sin(x - phi);
+      curve.push_back({t, th + ab});
+      regions.thorax_ml.push_back(th), regions.abdomen_ml.push_back(ab);
+      regions.left_ml.push_back(0.45 * (th + ab)), regions.right_ml.push_back(0.55 * (th + ab));
+    }
+    BreathMonitor m;
+    std::vector<std::pair<MonitorEvent, bool>> breaths;  // and whether regions had come
+    bool given = false;
+    for (const VolumeSample& s : curve) {
+      if (!given && s.t_s >= late_s) {  // every sample so far, at once
+        const size_t n = &s - curve.data();
+        auto head = [n](const std::vector<double>& v) {
+          return std::vector<double>(v.begin(), v.begin() + n);
+        };
+        m.add_regions({curve.begin(), curve.begin() + n},
+                      {head(regions.thorax_ml), head(regions.abdomen_ml), head(regions.left_ml),
+                       head(regions.right_ml)});
+        given = true;
+      }
+      if (given) {
+        const size_t k = &s - curve.data();
+        m.add_regions({s}, {{regions.thorax_ml[k]},
+                            {regions.abdomen_ml[k]},
+                            {regions.left_ml[k]},
+                            {regions.right_ml[k]}});
+      }
+      for (const MonitorEvent& e : m.push(s))
+        if (e.kind == MonitorEvent::Kind::Breath) breaths.push_back({e, given});
+    }
+    ASSERT_GE(breaths.size(), 15u);
+    int with = 0;
+    for (const auto& [e, after] : breaths) {
+      if (!after) {
+        EXPECT_FALSE(e.regional) << e.t_s;
+        EXPECT_FALSE(e.figures.taa_deg) << e.t_s;
+        continue;
+      }
+      if (e.breath.t_start_s < 0.5) continue;  // before the regional curves begin
+      ASSERT_TRUE(e.regional && e.regional->taa_deg && e.figures.taa_deg) << e.t_s;
+      ++with;
+      EXPECT_NEAR(*e.regional->taa_deg, c.angle_deg, 2) << e.t_s;
+      EXPECT_NEAR(*e.figures.taa_deg, c.angle_deg, 2) << e.t_s;
+      ASSERT_TRUE(e.figures.phase_relation && e.figures.left_share_pct) << e.t_s;
+      EXPECT_EQ(*e.figures.phase_relation, c.relation) << e.t_s;
+      EXPECT_NEAR(*e.figures.left_share_pct, 45, 0.5) << e.t_s;
+      if (c.phi_deg == 0) {
+        ASSERT_TRUE(e.figures.thorax_share_pct);
+        EXPECT_NEAR(*e.figures.thorax_share_pct, 100 * c.a / (c.a + c.b), 1) << e.t_s;
+      }
+    }
+    EXPECT_GE(with, 10);
+  }
+}
+
 }  // namespace
 }  // namespace breathcam

@@ -24,7 +24,7 @@ const eventsPath = `${outDir}/dashboard-events.jsonl`;
 
 // The simulated infant breathes on its own, then stops at t = 20 s for 25 s.
 const monitor = spawn(bin, ["monitor", "sim:apnea", "--duration", "34", "--fps", "15", "--realtime",
-  "--apnea-s", "6", "--roi", roi, "--http", `127.0.0.1:${port}`, "--http-linger", "30",
+  "--apnea-s", "6", "--roi", roi, "--region-split-s", "8", "--http", `127.0.0.1:${port}`, "--http-linger", "30",
   "--events", eventsPath], { stdio: ["ignore", "pipe", "inherit"] });
 let stdout = "";
 monitor.stdout.on("data", (d) => { stdout += d; });
@@ -135,6 +135,24 @@ try {
   await page.waitForFunction((n) => Number(document.getElementById("breaths").textContent) > n,
     n1, { timeout: 20000 });
   check(await breaths() > n1, `the numbers change as breaths arrive (${n1} → ${await breaths()})`);
+
+  // The regions (the thorax–abdomen line decided after 8 s): the phase angle on
+  // its dial, its label, the shares.
+  await page.waitForFunction(() => document.getElementById("taa").textContent !== "–",
+    null, { timeout: 30000 });
+  const [taa, rel, thorax] = [await page.textContent("#taa"), await page.textContent("#taa-rel"),
+                              await page.textContent("#thorax")];
+  const needle = await page.evaluate(() => {
+    const n = document.getElementById("taa-needle");
+    return { x: Number(n.getAttribute("x2")), y: Number(n.getAttribute("y2")),
+             shown: getComputedStyle(n).visibility !== "hidden" };
+  });
+  const a = Number(taa) * Math.PI / 180;
+  check(/^\d+$/.test(taa) && Number(taa) <= 180 && /^(synchronous|asynchronous|paradoxical)$/.test(rel) &&
+        /^-?\d+$/.test(thorax), `the phase angle and shares shown (${taa}° ${rel}, thorax ${thorax} %)`);
+  check(needle.shown && Math.abs(needle.x - (60 - 44 * Math.cos(a))) < 1.5 &&
+        Math.abs(needle.y - (60 - 44 * Math.sin(a))) < 1.5,
+        `the dial's needle points at ${taa}° (${needle.x}, ${needle.y})`);
 
   // The browser goes away and comes back: it starts again from a snapshot.
   await page.reload();

@@ -9,6 +9,7 @@
 #include <utility>
 #include <vector>
 
+#include "report/monitor_event_json.h"
 #include "report/report_json.h"
 #include "report/volume_plot.h"
 
@@ -81,6 +82,37 @@ TEST(ReportJson, OptionalFieldsInTheSpecsOrder) {
   for (const char* k : {"te_s", "te_sd_s", "ie_ratio", "minute_volume_l_min", "rr_source"})
     EXPECT_TRUE(n[k].is_null()) << k;
   EXPECT_DOUBLE_EQ(n["quality"].get<double>(), 0);
+}
+
+// The live monitor's lines: a breath with regional figures carries them,
+// its window's figures their shares, angle and label; without, they are null.
+TEST(MonitorEventJson, RegionalFiguresWhenThereAreRegions) {
+  MonitorEvent e;
+  e.kind = MonitorEvent::Kind::Breath;
+  e.breath.vt_ml = 30;
+  RegionalBreath r;
+  r.thorax_ml = -12, r.abdomen_ml = 42, r.left_ml = 14, r.right_ml = 16;
+  r.taa_deg = 176.5;
+  r.relation = PhaseRelation::Paradoxical;
+  e.regional = r;
+  e.figures.thorax_share_pct = -40;
+  e.figures.taa_deg = 175;
+  e.figures.phase_relation = PhaseRelation::Paradoxical;
+  const nlohmann::ordered_json j = monitor_event_json(e);
+  const auto& g = j.at("breath").at("regions");
+  EXPECT_EQ(g.at("thorax_ml"), -12);
+  EXPECT_EQ(g.at("right_ml"), 16);
+  EXPECT_EQ(g.at("taa_deg"), 176.5);
+  EXPECT_EQ(g.at("phase_relation"), "paradoxical");
+  EXPECT_EQ(j.at("figures").at("thorax_share_pct"), -40);
+  EXPECT_EQ(j.at("figures").at("phase_relation"), "paradoxical");
+  EXPECT_TRUE(j.at("figures").at("left_share_pct").is_null());
+  e.regional.reset();
+  e.figures = {};
+  const nlohmann::ordered_json k = monitor_event_json(e);
+  EXPECT_FALSE(k.at("breath").contains("regions"));
+  EXPECT_TRUE(k.at("figures").at("taa_deg").is_null());
+  EXPECT_TRUE(k.at("figures").at("phase_relation").is_null());
 }
 
 TEST(VolumePlot, MarksEveryBreathAndEscapesTheTitle) {

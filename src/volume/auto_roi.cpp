@@ -24,6 +24,24 @@ std::vector<double> moving_average(const std::vector<double>& x, int w) {
   return out;
 }
 
+// The one-sided normal t whose tail, P(Z > t), equals the χ²₂ tail of
+// `chi2`, e^(−χ²/2): the inverse of the normal tail by Newton's method.
+double one_sided_t(double chi2) {
+  const double log_p = -0.5 * chi2;  // ln of the tail
+  if (log_p >= std::log(0.5)) return 0.0;
+  double t = std::sqrt(std::max(0.0, -2 * log_p));
+  for (int i = 0; i < 50; ++i) {
+    const double tail = 0.5 * std::erfc(t / std::sqrt(2.0));
+    const double density = std::exp(-0.5 * t * t) / std::sqrt(2 * 3.14159265358979323846);
+    if (!(tail > 0) || !(density > 0)) break;
+    // d ln(tail)/dt = −density / tail
+    const double step = (std::log(tail) - log_p) / (density / tail);
+    t += step;
+    if (std::abs(step) < 1e-10) break;
+  }
+  return t;
+}
+
 }  // namespace
 
 AutoRoi find_breathing_roi(FrameSource& source, const Rig& rig, const AutoRoiOptions& o) {
@@ -112,19 +130,39 @@ AutoRoi find_breathing_roi(FrameSource& source, const Rig& rig, const AutoRoiOpt
   for (double v : global) gg += v * v;
   if (!(gg > 0)) throw Error("automatic ROI: nothing above the mattress in view; pass --roi");
 
-  // t of a signal's regression on the overall signal (in-phase motion,
-  // one-sided). Band-limited samples are correlated: effective samples, not
-  // frames, count; var(β) = σ²/Σg² · n/n_eff with σ² = resid/n.
+  // How clearly a signal moves with the breathing, at any phase: regressed on
+  // the overall signal g and on its quadrature q (g's time derivative, made
+  // orthogonal to it), the two coefficients' t-statistics form a χ² with 2
+  // degrees of freedom. A chest that sinks as the abdomen rises (paradoxical
+  // breathing) or an abdomen that lags the chest moves with the breathing as
+  // much as a torso in step, and belongs to the ROI as much. Returned as the
+  // one-sided normal t of the same false-alarm chance, so that min_t and
+  // grow_t keep their meaning (t 3 ↔ χ 3.63, t 6 ↔ χ 6.43). Band-limited
+  // samples are correlated: effective samples, not frames, count; var(β) =
+  // σ²/Σg² · n/n_eff with σ² = resid/n.
   const double n_eff = std::max(3.0, static_cast<double>(n) / w_high);
+  std::vector<double> quad(n, 0.0);
+  for (size_t k = 1; k + 1 < n; ++k) quad[k] = 0.5 * (global[k + 1] - global[k - 1]);
+  double qg = 0;
+  for (size_t k = 0; k < n; ++k) qg += quad[k] * global[k];
+  double qq = 0;
+  for (size_t k = 0; k < n; ++k) {
+    quad[k] -= qg / gg * global[k];
+    qq += quad[k] * quad[k];
+  }
   auto t_on_global = [&](const std::vector<double>& x) {
-    double xg = 0, xx = 0;
+    double xg = 0, xq = 0, xx = 0;
     for (size_t k = 0; k < n; ++k) {
       xg += x[k] * global[k];
+      xq += x[k] * quad[k];
       xx += x[k] * x[k];
     }
-    const double beta = xg / gg, resid = std::max(0.0, xx - beta * xg);
-    const double se = std::sqrt(resid / (gg * n_eff));
-    return beta > 0 && se > 0 ? beta / se : 0.0;
+    const double bg = xg / gg, bq = qq > 0 ? xq / qq : 0.0;
+    const double resid = std::max(0.0, xx - bg * xg - bq * xq);
+    if (!(resid > 0)) return 0.0;
+    // χ² = βg²·Σg²/σ²_β + βq²·Σq²/σ²_β, σ²_β = resid / n_eff.
+    const double chi2 = (bg * xg + bq * xq) * n_eff / resid;
+    return one_sided_t(chi2);
   };
   auto sum_band = [&](const std::vector<size_t>& members) {
     std::vector<double> s(n, 0.0);
@@ -142,9 +180,11 @@ AutoRoi find_breathing_roi(FrameSource& source, const Rig& rig, const AutoRoiOpt
   // are seldom neighbours, and their sum's share of the overall signal lifts
   // its t by about √(m·n_eff/N) for m of N body cells, under 2 for ten): the
   // torso is one surface, and a small breath at a low frame rate shows in the
-  // region long before any one cell passes min_t. The largest such region wins.
+  // region long before any one cell passes min_t. Every region that counts is
+  // in: a paradoxical chest and the abdomen it moves against are two regions,
+  // parted by the line where their motions cancel.
   std::vector<int> label(cells, -1);
-  std::vector<size_t> best_members, members, stack;
+  std::vector<size_t> breathing_cells, members, stack;
   for (size_t c = 0; c < cells; ++c) {
     if (!joins[c] || label[c] >= 0) continue;
     members.clear();
@@ -165,17 +205,18 @@ AutoRoi find_breathing_roi(FrameSource& source, const Rig& rig, const AutoRoiOpt
         }
       }
     }
-    if (members.size() < 4 || members.size() <= best_members.size()) continue;
-    if (t_on_global(sum_band(members)) > o.min_t) best_members = members;
+    if (members.size() < 4) continue;
+    if (t_on_global(sum_band(members)) > o.min_t)
+      breathing_cells.insert(breathing_cells.end(), members.begin(), members.end());
   }
-  if (best_members.empty())
+  if (breathing_cells.empty())
     throw Error("automatic ROI: found no region moving with breathing in the first " +
                 std::to_string(static_cast<int>(times.back() - times.front())) + " s; pass --roi");
   AutoRoi out;
-  out.moving_cells = static_cast<int>(best_members.size());
+  out.moving_cells = static_cast<int>(breathing_cells.size());
   out.seconds_used = times.back() - times.front();
   int i0 = g.nx, i1 = -1, j0 = g.ny, j1 = -1;  // the region's box, cell indices (inclusive)
-  for (size_t c : best_members) {
+  for (size_t c : breathing_cells) {
     const int i = static_cast<int>(c % g.nx), j = static_cast<int>(c / g.nx);
     i0 = std::min(i0, i);
     i1 = std::max(i1, i);

@@ -17,8 +17,9 @@ struct AutoRoiOptions {
   double min_height_m = 0.01;  ///< above the mattress: on the body
   double band_low_s = 4.0;     ///< slower than this is drift, not breathing
   double band_high_s = 0.2;    ///< faster than this is noise
-  /// t-statistic a region's summed in-phase motion needs (against the rest
-  /// of the body's breathing) to count as breathing.
+  /// t-statistic a region's summed motion with the breathing (at any phase:
+  /// in step, lagging, or against it; as the one-sided t of the same
+  /// false-alarm chance) needs to count as breathing.
   double min_t = 6.0;
   /// A cell, or a strip of cells along a side of the region's box, joins at
   /// this t: the torso is one surface, and its weakly moving parts (the ends
@@ -34,9 +35,10 @@ struct AutoRoi {
 };
 
 /// Reads frames of `source` (up to options.seconds), then returns the box
-/// around the largest connected region that moves in phase with the overall
-/// breathing signal: 4-connected cells at t > grow_t whose summed motion has
-/// t > min_t, its box then grown by strips of body cells at t > grow_t.
+/// around the connected regions that move with the overall breathing signal
+/// (at any phase: a paradoxical chest, a lagging abdomen): 4-connected cells
+/// at t > grow_t whose summed motion has t > min_t, the box then grown by
+/// strips of body cells at t > grow_t.
 /// Throws Error when nothing above the mattress moves.
 AutoRoi find_breathing_roi(FrameSource& source, const Rig& rig, const AutoRoiOptions& options = {});
 

@@ -32,6 +32,28 @@ TEST(AutoRoi, FindsTheBreathingTorsoAndNotTheHead) {
   EXPECT_GT(r.moving_cells, 100);
 }
 
+// Breathing out of step: an infant's chest that sinks as its abdomen rises
+// (para01) and an abdomen a quarter of a breath late (async01). Moving with
+// the breathing in phase only, the ROI held the abdomen alone (x 0.06–0.25:
+// para01's Vt 25.1 mL for 31.6) or the chest alone (0.15–0.36: async01's
+// thoraco-abdominal angle 16° for 98°). Every part that moves at any phase
+// belongs to it.
+TEST(AutoRoi, FindsATorsoBreathingOutOfStep) {
+  sim::PresetOptions o;
+  o.duration_s = 20;
+  const sim::Preset p = sim::make_preset("paradoxical", o);
+  for (size_t k : {1, 2}) {
+    SCOPED_TRACE(p.sessions[k].name);
+    const sim::SimulatedSession s(p.sessions[k].spec);
+    auto src = s.frame_source();
+    const AutoRoi r = find_breathing_roi(*src, s.true_rig(p.board));
+    const auto& t = p.sessions[k].spec.scene.phantom;
+    EXPECT_LE(r.roi.min.x(), t.center.x() - t.half_length_m + 0.01);  // the feet end
+    EXPECT_GE(r.roi.max.x(), t.center.x() + t.half_length_m - 0.01);  // the neck end
+    EXPECT_LT(r.roi.max.x(), t.center.x() + t.half_length_m + 0.8 * t.head_radii.x());
+  }
+}
+
 // The paper's smallest breath (exp14, 10 mL) at its 7 fps, in the demo's three
 // seeds: few cells, or none, pass min_t there, and the torso is found by its
 // summed motion and its box's growth by strips. With a seed cell at min_t and

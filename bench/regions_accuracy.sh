@@ -4,7 +4,10 @@
 # against the same analysis of the simulator's true regional curves
 # (truth/volume.csv's thorax_ml … right_ml columns, `breathcam analyse`).
 #
-#   bench/regions_accuracy.sh [BUILD_DIR] [OUT_DIR]     (DURATION=30 SEEDS="1 2")
+#   bench/regions_accuracy.sh [BUILD_DIR] [OUT_DIR]     (DURATION=30 SEEDS="1 2" ROI=hand)
+#
+# ROI=auto: no ROI given, so `process` finds it (volume/auto_roi.h), as a
+# user who passes no --roi; CASES="name …" runs only those cases.
 #
 # Prints, per case and seed: the thorax and left shares of Vt (%) and the
 # thoraco-abdominal phase (°), measured and true, and the breaths labelled
@@ -15,6 +18,8 @@ out=${2:-/tmp/regions-bench}
 bin=$build/src/app/breathcam
 duration=${DURATION:-30}
 seeds=${SEEDS:-1 2}
+roi_flag=--roi
+[ "${ROI:-hand}" = auto ] && roi_flag=
 mkdir -p "$out"
 
 # name | simulate flags | session folder
@@ -48,11 +53,12 @@ printf "%-16s %4s | %-13s | %-13s | %-13s | %-9s %-9s\n" case seed "thorax % m/t
   "TAA ° m/t" parad sync
 for c in "${cases[@]}"; do
   IFS='|' read -r name flags folder <<<"$c"
+  if [ -n "${CASES:-}" ] && [[ " $CASES " != *" $name "* ]]; then continue; fi
   for seed in $seeds; do
     d=$out/$name-$seed
     if [ ! -d "$d/$folder" ]; then
       # shellcheck disable=SC2086
-      "$bin" simulate $flags --duration "$duration" --seed "$seed" --roi --force --out "$d" \
+      "$bin" simulate $flags --duration "$duration" --seed "$seed" $roi_flag --force --out "$d" \
         >/dev/null 2>&1
     fi
     s=$d/$folder

@@ -318,11 +318,35 @@ FlowProfile parse_flow_profile(const std::string& name) {
               "\": expected auto, constant, decelerating or sinusoidal");
 }
 
+namespace {
+std::vector<FittedBreath> fit_breaths_from_zero(const std::vector<VolumeSample>& curve,
+                                                const std::vector<BreathGuess>& guesses,
+                                                double noise_ml, const BreathFitOptions& o);
+}  // namespace
+
 std::vector<FittedBreath> fit_breaths(const std::vector<VolumeSample>& curve,
                                       const std::vector<BreathGuess>& guesses, double noise_ml,
                                       const BreathFitOptions& o) {
+  if (!o.enabled || guesses.empty() || curve.size() < 8)
+    return std::vector<FittedBreath>(guesses.size());
+  // The fit's times from the curve's first sample: the solver's tolerances
+  // are relative to its parameters' size, and onsets of about 1.8e9 s (a
+  // recording stamped in Unix time) stopped it some seconds early.
+  const double t_ref = curve.front().t_s;
+  std::vector<VolumeSample> shifted = curve;
+  for (VolumeSample& s : shifted) s.t_s -= t_ref;
+  std::vector<BreathGuess> g = guesses;
+  for (BreathGuess& b : g) b.t_start_s -= t_ref, b.t_peak_s -= t_ref, b.t_end_s -= t_ref;
+  std::vector<FittedBreath> out = fit_breaths_from_zero(shifted, g, noise_ml, o);
+  for (FittedBreath& f : out) f.t_start_s += t_ref, f.t_peak_s += t_ref, f.t_end_s += t_ref;
+  return out;
+}
+
+namespace {
+std::vector<FittedBreath> fit_breaths_from_zero(const std::vector<VolumeSample>& curve,
+                                                const std::vector<BreathGuess>& guesses,
+                                                double noise_ml, const BreathFitOptions& o) {
   std::vector<FittedBreath> out(guesses.size());
-  if (!o.enabled || guesses.empty() || curve.size() < 8) return out;
   const double sigma = std::max(noise_ml, 1e-9);
   const double dt = median_interval(curve);
   // Runs of adjacent breaths: one shares its end trough with the next's start.
@@ -516,5 +540,6 @@ std::vector<FittedBreath> fit_breaths(const std::vector<VolumeSample>& curve,
   }
   return out;
 }
+}  // namespace
 
 }  // namespace breathcam

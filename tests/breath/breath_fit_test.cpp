@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include "breath/breath_analysis.h"
 #include "breath/detail/vuong.h"
 #include "curves.h"
 #include "sim/breathing.h"
@@ -114,6 +115,26 @@ FitErrors fit_errors(const sim::BreathingCurve& c, double fps, double noise, uns
 // trade against each other (a fitted profile came out 79 % sinusoidal for
 // constant flow), so there the profile is given, as a user who knows the
 // ventilator's mode gives it.
+// A recording stamped in Unix time (onsets about 1.8e9 s) is fitted as the
+// same recording from 0: the solver's tolerances are relative to its
+// parameters' size: before the fit took its times from the curve's first
+// sample, this curve's Vt came out 481.9 mL for 496.3 from 0, IT 1.224 s for
+// 1.212 (σ 20 mL, 30 fps).
+TEST(BreathFit, UnixTimeStampsFitAsTimesFromZero) {
+  const auto c = test::ventilator(500, 15, 1.2, 0.5, 0.21);
+  const std::vector<VolumeSample> from_zero = sample(c, 60, 30, 20, 3);
+  std::vector<VolumeSample> unix_time = from_zero;
+  const double t0 = 1766563200;  // 2025-12-24T08:00:00Z
+  for (VolumeSample& v : unix_time) v.t_s += t0;
+  const BreathSummary a = analyse_breaths(from_zero), b = analyse_breaths(unix_time);
+  ASSERT_TRUE(a.vt_ml && b.vt_ml && a.it_s && b.it_s);
+  ASSERT_EQ(a.breaths.size(), b.breaths.size());
+  EXPECT_NEAR(*b.vt_ml, *a.vt_ml, 0.002 * *a.vt_ml);
+  EXPECT_NEAR(*b.it_s, *a.it_s, 0.002);
+  for (size_t k = 0; k < a.breaths.size(); ++k)
+    EXPECT_NEAR(b.breaths[k].t_peak_s - t0, a.breaths[k].t_peak_s, 0.002) << k;
+}
+
 TEST(BreathFit, VolumeControlExact) {
   sim::VentilatorSettings v;  // 500 mL, 20 /min, IT 0.9 s, τ 0.4 s
   const auto c = sim::BreathingCurve::ventilator(v, 32, 0.37);

@@ -24,22 +24,11 @@ std::vector<double> moving_average(const std::vector<double>& x, int w) {
   return out;
 }
 
-// The one-sided normal t whose tail, P(Z > t), equals the χ²₂ tail of
-// `chi2`, e^(−χ²/2): the inverse of the normal tail by Newton's method.
-double one_sided_t(double chi2) {
-  const double log_p = -0.5 * chi2;  // ln of the tail
-  if (log_p >= std::log(0.5)) return 0.0;
-  double t = std::sqrt(std::max(0.0, -2 * log_p));
-  for (int i = 0; i < 50; ++i) {
-    const double tail = 0.5 * std::erfc(t / std::sqrt(2.0));
-    const double density = std::exp(-0.5 * t * t) / std::sqrt(2 * 3.14159265358979323846);
-    if (!(tail > 0) || !(density > 0)) break;
-    // d ln(tail)/dt = −density / tail
-    const double step = (std::log(tail) - log_p) / (density / tail);
-    t += step;
-    if (std::abs(step) < 1e-10) break;
-  }
-  return t;
+// The χ² with 2 degrees of freedom whose tail, e^(−χ²/2), is the one-sided
+// normal tail P(Z > t): a t threshold as a χ²₂ one of the same false-alarm
+// chance.
+double chi2_of_t(double t) {
+  return -2 * std::log(0.5 * std::erfc(t / std::sqrt(2.0)));
 }
 
 }  // namespace
@@ -135,9 +124,9 @@ AutoRoi find_breathing_roi(FrameSource& source, const Rig& rig, const AutoRoiOpt
   // orthogonal to it), the two coefficients' t-statistics form a χ² with 2
   // degrees of freedom. A chest that sinks as the abdomen rises (paradoxical
   // breathing) or an abdomen that lags the chest moves with the breathing as
-  // much as a torso in step, and belongs to the ROI as much. Returned as the
-  // one-sided normal t of the same false-alarm chance, so that min_t and
-  // grow_t keep their meaning (t 3 ↔ χ 3.63, t 6 ↔ χ 6.43). Band-limited
+  // much as a torso in step, and belongs to the ROI as much. min_t and
+  // grow_t keep their meaning as one-sided normal t's: each becomes the χ²₂
+  // of the same false-alarm chance (t 3 ↔ χ 3.63, t 6 ↔ χ 6.43). Band-limited
   // samples are correlated: effective samples, not frames, count; var(β) =
   // σ²/Σg² · n/n_eff with σ² = resid/n.
   const double n_eff = std::max(3.0, static_cast<double>(n) / w_high);
@@ -150,7 +139,9 @@ AutoRoi find_breathing_roi(FrameSource& source, const Rig& rig, const AutoRoiOpt
     quad[k] -= qg / gg * global[k];
     qq += quad[k] * quad[k];
   }
-  auto t_on_global = [&](const std::vector<double>& x) {
+  const double min_chi2 = chi2_of_t(o.min_t);
+  const double join_chi2 = chi2_of_t(std::min(o.grow_t, o.min_t));
+  auto chi2_on_global = [&](const std::vector<double>& x) {
     double xg = 0, xq = 0, xx = 0;
     for (size_t k = 0; k < n; ++k) {
       xg += x[k] * global[k];
@@ -161,8 +152,7 @@ AutoRoi find_breathing_roi(FrameSource& source, const Rig& rig, const AutoRoiOpt
     const double resid = std::max(0.0, xx - bg * xg - bq * xq);
     if (!(resid > 0)) return 0.0;
     // χ² = βg²·Σg²/σ²_β + βq²·Σq²/σ²_β, σ²_β = resid / n_eff.
-    const double chi2 = (bg * xg + bq * xq) * n_eff / resid;
-    return one_sided_t(chi2);
+    return (bg * xg + bq * xq) * n_eff / resid;
   };
   auto sum_band = [&](const std::vector<size_t>& members) {
     std::vector<double> s(n, 0.0);
@@ -171,10 +161,9 @@ AutoRoi find_breathing_roi(FrameSource& source, const Rig& rig, const AutoRoiOpt
     return s;
   };
   // Each cell's evidence of moving with the breathing.
-  const double join_t = std::min(o.grow_t, o.min_t);
   std::vector<char> joins(cells, 0);
   for (size_t c = 0; c < cells; ++c)
-    if (body[c] && t_on_global(band[c]) > join_t) joins[c] = 1;
+    if (body[c] && chi2_on_global(band[c]) > join_chi2) joins[c] = 1;
   // Regions: 4-connected cells at t > grow_t. A region counts when its summed
   // motion has t > min_t (the few cells that pass grow_t by chance, in noise,
   // are seldom neighbours, and their sum's share of the overall signal lifts
@@ -206,7 +195,7 @@ AutoRoi find_breathing_roi(FrameSource& source, const Rig& rig, const AutoRoiOpt
       }
     }
     if (members.size() < 4) continue;
-    if (t_on_global(sum_band(members)) > o.min_t)
+    if (chi2_on_global(sum_band(members)) > min_chi2)
       breathing_cells.insert(breathing_cells.end(), members.begin(), members.end());
   }
   if (breathing_cells.empty())
@@ -224,24 +213,24 @@ AutoRoi find_breathing_roi(FrameSource& source, const Rig& rig, const AutoRoiOpt
     j1 = std::max(j1, j);
   }
   // The box grows by strips: a row of body cells along a side of the box
-  // joins when, summed, it moves in phase at t > grow_t. The torso is one
+  // joins when, summed, it moves with the breathing at t > grow_t. The torso is one
   // surface, and its weakly moving parts (the ends of a small breath's torso,
   // the saddle between chest and abdomen) show as a strip long before they
   // do cell by cell: a strip of m cells has about √m times a cell's t. A
   // still head or the mattress beyond stops the growth.
-  auto strip_t = [&](int ia, int ib, int ja, int jb) {
+  auto strip_chi2 = [&](int ia, int ib, int ja, int jb) {
     members.clear();
     for (int j = ja; j <= jb; ++j)
       for (int i = ia; i <= ib; ++i)
         if (body[g.index(i, j)]) members.push_back(g.index(i, j));
-    return members.empty() ? 0.0 : t_on_global(sum_band(members));
+    return members.empty() ? 0.0 : chi2_on_global(sum_band(members));
   };
   for (bool grew = true; grew;) {
     grew = false;
-    if (i0 > 0 && strip_t(i0 - 1, i0 - 1, j0, j1) > join_t) --i0, grew = true;
-    if (i1 + 1 < g.nx && strip_t(i1 + 1, i1 + 1, j0, j1) > join_t) ++i1, grew = true;
-    if (j0 > 0 && strip_t(i0, i1, j0 - 1, j0 - 1) > join_t) --j0, grew = true;
-    if (j1 + 1 < g.ny && strip_t(i0, i1, j1 + 1, j1 + 1) > join_t) ++j1, grew = true;
+    if (i0 > 0 && strip_chi2(i0 - 1, i0 - 1, j0, j1) > join_chi2) --i0, grew = true;
+    if (i1 + 1 < g.nx && strip_chi2(i1 + 1, i1 + 1, j0, j1) > join_chi2) ++i1, grew = true;
+    if (j0 > 0 && strip_chi2(i0, i1, j0 - 1, j0 - 1) > join_chi2) --j0, grew = true;
+    if (j1 + 1 < g.ny && strip_chi2(i0, i1, j1 + 1, j1 + 1) > join_chi2) ++j1, grew = true;
   }
   const double x0 = g.x0 + i0 * g.cell_m, x1 = g.x0 + (i1 + 1) * g.cell_m;
   const double y0 = g.y0 + j0 * g.cell_m, y1 = g.y0 + (j1 + 1) * g.cell_m;

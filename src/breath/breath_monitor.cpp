@@ -330,11 +330,7 @@ void BreathMonitor::regional_figures(const std::vector<const BreathEvent*>& wind
   f.thorax_share_pct = g.thorax_share_pct;
   f.left_share_pct = g.left_share_pct;
   f.taa_deg = g.taa_deg;
-  if (g.taa_deg)
-    f.phase_relation = *g.taa_deg > o_.regions.phase.paradoxical_deg ? PhaseRelation::Paradoxical
-                       : *g.taa_deg > o_.regions.phase.asynchronous_deg
-                           ? PhaseRelation::Asynchronous
-                           : PhaseRelation::Synchronous;
+  if (g.taa_deg) f.phase_relation = phase_relation(*g.taa_deg, o_.regions.phase);
   if (window.back()->t_peak_s == covered.breaths.back().t_peak_s)
     last_regional_ = g.breaths.back();  // the newest breath is covered
 }

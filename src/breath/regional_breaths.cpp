@@ -40,6 +40,19 @@ double level_at(const std::vector<VolumeSample>& curve, const std::vector<double
   return X.colPivHouseholderQr().solve(y)[0];  // the value at t0
 }
 
+// The mean of angles on the circle, (−180°, 180°]; none without angles.
+struct CircularMean {
+  double cos_sum = 0, sin_sum = 0;
+  void add(double deg) {
+    cos_sum += std::cos(deg * kPi / 180);
+    sin_sum += std::sin(deg * kPi / 180);
+  }
+  std::optional<double> deg() const {
+    if (cos_sum == 0 && sin_sum == 0) return std::nullopt;
+    return std::atan2(sin_sum, cos_sum) * 180 / kPi;
+  }
+};
+
 }  // namespace
 
 RegionalSummary analyse_regions(const std::vector<VolumeSample>& curve,
@@ -89,7 +102,7 @@ RegionalSummary analyse_regions(const std::vector<VolumeSample>& curve,
     spans.emplace_back(spans.empty() ? e.t_start_s : std::max(e.t_start_s, spans.back().second),
                        e.t_end_s);
   std::vector<double> angles;
-  double sum_cos = 0, sum_sin = 0;  // the breaths' signed angles on the circle
+  CircularMean signed_mean;  // the breaths' signed angles on the circle
   if (!spans.empty()) {
     std::vector<BreathPhase> phases;
     try {
@@ -103,10 +116,7 @@ RegionalSummary analyse_regions(const std::vector<VolumeSample>& curve,
       r.lissajous_deg = phases[k].lissajous_deg;
       r.relation = phases[k].relation;
       if (r.taa_deg) angles.push_back(*r.taa_deg);
-      if (phases[k].signed_deg) {
-        sum_cos += std::cos(*phases[k].signed_deg * kPi / 180);
-        sum_sin += std::sin(*phases[k].signed_deg * kPi / 180);
-      }
+      if (phases[k].signed_deg) signed_mean.add(*phases[k].signed_deg);
       if (r.relation == PhaseRelation::Synchronous) ++out.synchronous;
       if (r.relation == PhaseRelation::Asynchronous) ++out.asynchronous;
       if (r.relation == PhaseRelation::Paradoxical) ++out.paradoxical;
@@ -129,14 +139,13 @@ RegionalSummary analyse_regions(const std::vector<VolumeSample>& curve,
     } catch (const std::invalid_argument&) {
       continue;  // said once, for the thoraco-abdominal phase above
     }
-    double c_sum = 0, s_sum = 0;
+    CircularMean lag;
     for (size_t k = 0; k < phases.size(); ++k) {
       if (!phases[k].signed_deg) continue;
       out.breaths[k].*lag_of[c] = phases[k].signed_deg;
-      c_sum += std::cos(*phases[k].signed_deg * kPi / 180);
-      s_sum += std::sin(*phases[k].signed_deg * kPi / 180);
+      lag.add(*phases[k].signed_deg);
     }
-    if (c_sum != 0 || s_sum != 0) out.*mean_lag_of[c] = std::atan2(s_sum, c_sum) * 180 / kPi;
+    out.*mean_lag_of[c] = lag.deg();
   }
   using detail::mean_sd;
   const detail::MeanSd ts = mean_sd(thorax_share), ls = mean_sd(left_share), an = mean_sd(angles);
@@ -144,7 +153,7 @@ RegionalSummary analyse_regions(const std::vector<VolumeSample>& curve,
   out.left_share_pct = ls.mean, out.left_share_sd_pct = ls.sd;
   // The recording's angle: the breaths' signed angles averaged on the circle,
   // then folded (para01 at 7 fps: 174.5° as a mean of folded angles, for 180°).
-  if (!angles.empty()) out.taa_deg = std::abs(std::atan2(sum_sin, sum_cos)) * 180 / kPi;
+  if (!angles.empty()) out.taa_deg = std::abs(signed_mean.deg().value_or(0));
   out.taa_sd_deg = an.sd;
   if (!summary.breaths.empty() && angles.empty())
     out.warnings.push_back("no breath's thoraco-abdominal phase could be measured");

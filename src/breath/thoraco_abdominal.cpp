@@ -273,6 +273,12 @@ const char* phase_relation_name(PhaseRelation r) {
   return "?";
 }
 
+PhaseRelation phase_relation(double angle_deg, const PhaseAngleOptions& o) {
+  return angle_deg > o.paradoxical_deg    ? PhaseRelation::Paradoxical
+         : angle_deg > o.asynchronous_deg ? PhaseRelation::Asynchronous
+                                          : PhaseRelation::Synchronous;
+}
+
 std::vector<BreathPhase> thoraco_abdominal_phase(
     const std::vector<RegionalSample>& samples,
     const std::vector<std::pair<double, double>>& breaths, const PhaseAngleOptions& o) {
@@ -325,9 +331,7 @@ std::vector<BreathPhase> thoraco_abdominal_phase(
         b.signed_deg = signed_xcorr_deg(f.thorax, f.abdomen);
         b.xcorr_deg = std::abs(*b.signed_deg);
         b.phase_deg = b.xcorr_deg;
-        b.relation = *b.phase_deg > o.paradoxical_deg    ? PhaseRelation::Paradoxical
-                     : *b.phase_deg > o.asynchronous_deg ? PhaseRelation::Asynchronous
-                                                         : PhaseRelation::Synchronous;
+        b.relation = phase_relation(*b.phase_deg, o);
       }
     }
     out.push_back(std::move(b));

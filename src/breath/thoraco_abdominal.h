@@ -77,6 +77,8 @@ enum class PhaseRelation { Synchronous, Asynchronous, Paradoxical };
 
 /// "synchronous", "asynchronous", "paradoxical".
 const char* phase_relation_name(PhaseRelation relation);
+/// The label of a phase angle (°, 0–180) at options' thresholds.
+PhaseRelation phase_relation(double angle_deg, const PhaseAngleOptions& options = {});
 
 /// One breath's thoraco-abdominal phase. Angles in degrees, 0–180; volumes in mL.
 struct BreathPhase {

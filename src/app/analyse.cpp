@@ -49,35 +49,20 @@ void run(const AnalyseArgs& a) {
   print_tidal_flow_summary(rc.flows);
   // Regional curves the file brings (breathcam's own, or a belt pair's
   // thorax and abdomen): the breaths' regional figures too.
-  const std::vector<CsvColumn> cols =
-      read_volume_columns(a.curve, {"thorax_ml", "abdomen_ml", "left_ml", "right_ml"});
-  RegionalCurves regional;
-  for (const CsvColumn& c : cols) {
-    std::vector<double> v = c.values;
-    if (a.invert)
-      for (double& x : v) x = -x;
-    (c.name == "thorax_ml"    ? regional.thorax_ml
-     : c.name == "abdomen_ml" ? regional.abdomen_ml
-     : c.name == "left_ml"    ? regional.left_ml
-                              : regional.right_ml) = std::move(v);
-  }
-  // A column without its partner is ignored, as spec §5 has readers do with
-  // columns they cannot use, but said.
-  if (regional.left_ml.empty() != regional.right_ml.empty()) {
-    std::printf("note: %s has only one of left_ml and right_ml: no left/right figures\n",
-                a.curve.c_str());
-    regional.left_ml.clear(), regional.right_ml.clear();
-  }
-  if (!regional.thorax_ml.empty() && !regional.abdomen_ml.empty()) {
+  std::vector<std::string> notes;
+  RegionalCurves regional = read_regional_curves(a.curve, notes);
+  for (const std::string& n : notes) std::printf("note: %s\n", n.c_str());
+  if (a.invert)
+    for (std::vector<double>* v :
+         {&regional.thorax_ml, &regional.abdomen_ml, &regional.left_ml, &regional.right_ml})
+      for (double& x : *v) x = -x;
+  if (!regional.thorax_ml.empty()) {  // thorax and abdomen come together
     ReportContext::Regions g;
     g.analysis = analyse_regions(curve, regional, breaths);
     print_regional_summary(g.analysis);
     rc.regions = g;
-  } else if (!regional.thorax_ml.empty() || !regional.abdomen_ml.empty()) {
-    std::printf("note: %s has only one of thorax_ml and abdomen_ml: no regional figures\n",
-                a.curve.c_str());
   }
-  write_exports(a.exports, rc, curve, breaths, rc.regions ? regional : RegionalCurves{});
+  write_exports(a.exports, rc, curve, breaths, regional);
   if (a.out.empty()) return;
   const fs::path out(a.out);
   std::error_code ec;

@@ -380,16 +380,13 @@ void run(const MonitorArgs& a) {
   // samples (the stage's k-th region value is its k-th sample's).
   size_t regions_given = 0;
   auto fresh_regions = [&] {
-    std::pair<std::vector<VolumeSample>, RegionalCurves> r;
-    const std::vector<RegionVolumes> v = stage.take_regions();
+    std::vector<RegionVolumes> v = stage.take_regions();
     const std::vector<VolumeSample>& all = stage.samples();
-    for (size_t k = 0; k < v.size() && regions_given + k < all.size(); ++k) {
-      r.first.push_back(all[regions_given + k]);
-      r.second.thorax_ml.push_back(v[k].thorax_ml), r.second.abdomen_ml.push_back(v[k].abdomen_ml);
-      r.second.left_ml.push_back(v[k].left_ml), r.second.right_ml.push_back(v[k].right_ml);
-    }
-    regions_given += r.first.size();
-    return r;
+    v.resize(std::min(v.size(), all.size() - regions_given));
+    const auto from = all.begin() + static_cast<std::ptrdiff_t>(regions_given);
+    regions_given += v.size();
+    return std::pair{std::vector<VolumeSample>(from, from + static_cast<std::ptrdiff_t>(v.size())),
+                     regional_curves(v)};
   };
   // Ctrl-C (or SIGTERM) ends the stream: everything so far is summarised and written.
   while (!stop_requested()) {

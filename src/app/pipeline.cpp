@@ -316,13 +316,38 @@ PipelineResult run_pipeline(const SourceFactory& make_source, const Rig& rig,
   return res;
 }
 
-RegionalCurves regional_curves(const TorsoRegionCurves& regions) {
+RegionalCurves regional_curves(const std::vector<RegionVolumes>& samples) {
   RegionalCurves rc;
-  for (const RegionVolumes& v : regions.samples) {
+  for (const RegionVolumes& v : samples) {
     rc.thorax_ml.push_back(v.thorax_ml), rc.abdomen_ml.push_back(v.abdomen_ml);
     rc.left_ml.push_back(v.left_ml), rc.right_ml.push_back(v.right_ml);
   }
   return rc;
+}
+
+RegionalCurves regional_curves(const TorsoRegionCurves& regions) {
+  return regional_curves(regions.samples);
+}
+
+RegionalCurves read_regional_curves(const std::string& path, std::vector<std::string>& notes) {
+  RegionalCurves c;
+  for (CsvColumn& col :
+       read_volume_columns(path, {"thorax_ml", "abdomen_ml", "left_ml", "right_ml"}))
+    (col.name == "thorax_ml"    ? c.thorax_ml
+     : col.name == "abdomen_ml" ? c.abdomen_ml
+     : col.name == "left_ml"    ? c.left_ml
+                                : c.right_ml) = std::move(col.values);
+  // A column without its partner is ignored, as spec §5 has readers do with
+  // columns they cannot use, but said.
+  if (c.left_ml.empty() != c.right_ml.empty()) {
+    notes.push_back(path + " has only one of left_ml and right_ml: no left/right figures");
+    c.left_ml.clear(), c.right_ml.clear();
+  }
+  if (c.thorax_ml.empty() != c.abdomen_ml.empty()) {
+    notes.push_back(path + " has only one of thorax_ml and abdomen_ml: no regional figures");
+    c = {};
+  }
+  return c;
 }
 
 void add_breath_details(PipelineResult& res) {

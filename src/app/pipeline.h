@@ -109,7 +109,14 @@ ReportContext write_pipeline_outputs(const std::string& out_dir, const std::stri
 void print_pipeline_summary(const PipelineOptions& options, const PipelineResult& result);
 /// The heightfield stage's regional curves as the breath analysis and the
 /// exports take them: one value a sample each (empty without regions).
+RegionalCurves regional_curves(const std::vector<RegionVolumes>& samples);
 RegionalCurves regional_curves(const TorsoRegionCurves& regions);
+/// The regional columns of a volume.csv (breathcam's own, a belt pair's, the
+/// simulator's truth): thorax_ml and abdomen_ml, and left_ml and right_ml
+/// when both are there. A column without its partner is left out, with a
+/// line in `notes` saying so; none at all: empty curves. Throws Error as
+/// read_volume_columns does.
+RegionalCurves read_regional_curves(const std::string& path, std::vector<std::string>& notes);
 std::string roi_flag(const Roi& roi);
 /// The --roi flag's six numbers (xmin,ymin,zmin,xmax,ymax,zmax, m) as a box;
 /// throws Error unless there are six and min < max on every axis.

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "app/pipeline.h"
 #include "app/table2.h"
 #include "io/volume_csv.h"
 
@@ -11,15 +12,9 @@ namespace breathcam::app {
 
 std::optional<RegionalSummary> regional_figures_of_csv(const std::string& path) {
   if (!std::filesystem::exists(path)) return std::nullopt;
-  RegionalCurves c;
-  for (CsvColumn& col :
-       read_volume_columns(path, {"thorax_ml", "abdomen_ml", "left_ml", "right_ml"}))
-    (col.name == "thorax_ml"    ? c.thorax_ml
-     : col.name == "abdomen_ml" ? c.abdomen_ml
-     : col.name == "left_ml"    ? c.left_ml
-                                : c.right_ml) = std::move(col.values);
-  if (c.thorax_ml.empty() || c.abdomen_ml.empty()) return std::nullopt;
-  if (c.left_ml.empty() != c.right_ml.empty()) c.left_ml.clear(), c.right_ml.clear();
+  std::vector<std::string> notes;  // a column without its partner: left out
+  const RegionalCurves c = read_regional_curves(path, notes);
+  if (c.thorax_ml.empty()) return std::nullopt;
   const std::vector<VolumeSample> curve = read_volume_curve(path);
   return analyse_regions(curve, c, analyse_breaths(curve));
 }

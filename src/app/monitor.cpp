@@ -546,7 +546,7 @@ void run(const MonitorArgs& a) {
   }
   std::printf("events: %s\n", events_path.string().c_str());
   if (!a.out.empty()) {
-    write_pipeline_outputs(a.out, src.label, a.pipeline, res);
+    const ReportContext rc = write_pipeline_outputs(a.out, src.label, a.pipeline, res);
     // The curve and its breaths as EDF+, with every alarm as an annotation
     // (one still raised at the end: an instant). Onsets kept on the curve.
     for (const auto& [name, t] : raised_at) alarms.push_back({t, std::nullopt, "Alarm " + name});
@@ -558,7 +558,10 @@ void run(const MonitorArgs& a) {
     eo.recording = edf_recording_name(src.label);
     std::string edf = ", volume.edf";
     try {  // the other outputs stand without it (a curve of one sample, say)
-      write_edf_plus((fs::path(a.out) / "volume.edf").string(), res.curve, res.breaths, alarms, eo);
+      // With regions, their curves as extra signals, as `process --edf` writes them.
+      const RegionalCurves regions = rc.regions ? regional_curves(res.regions) : RegionalCurves{};
+      write_edf_plus((fs::path(a.out) / "volume.edf").string(), res.curve, res.breaths, alarms, eo,
+                     rc.regions ? &regions : nullptr);
     } catch (const Error& e) {
       std::fprintf(stderr, "monitor: warning: no EDF+ file: %s\n", e.what());
       edf.clear();

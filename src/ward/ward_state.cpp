@@ -60,8 +60,11 @@ bool number_or_null(const json& j) {
 bool valid_figures(const json& f) {
   if (f.is_null()) return true;
   if (!f.is_object()) return false;
-  for (const char* k : {"rr_bpm", "vt_ml", "it_s"})
+  for (const char* k : {"rr_bpm", "vt_ml", "it_s", "thorax_share_pct", "left_share_pct", "taa_deg"})
     if (f.contains(k) && !number_or_null(f[k])) return false;
+  if (f.contains("phase_relation") && !f["phase_relation"].is_null() &&
+      !f["phase_relation"].is_string())
+    return false;
   return true;
 }
 

@@ -26,10 +26,13 @@ const std::string& ward_page() {
   #conn.live::before { content:"● "; color:#2ea043; } #conn.down::before { content:"● "; color:var(--high); }
   #beds { display:grid; grid-template-columns: repeat(auto-fill, minmax(230px, 1fr)); gap:10px; padding:12px 18px; }
   /* Each tile laid out and painted on its own: a change in one does not lay out the ward again. */
-  .tile { background:var(--panel); border-radius:8px; padding:8px 10px; border:3px solid transparent; height:150px; contain:strict; }
+  .tile { background:var(--panel); border-radius:8px; padding:8px 10px; border:3px solid transparent; height:168px; contain:strict; }
   .tile .top { display:flex; justify-content:space-between; align-items:baseline; }
   .tile .name { font-size:18px; font-weight:700; }
-  .tile .status { font-size:12px; color:var(--dim); max-width:140px; overflow:hidden; text-overflow:ellipsis; white-space:nowrap; }
+  .tile .status { font-size:12px; color:var(--dim); max-width:110px; overflow:hidden; text-overflow:ellipsis; white-space:nowrap; }
+  /* The thoraco-abdominal phase angle, when the bed's monitor has regions: paradoxical stands out. */
+  .tile .taa { font-size:12px; color:var(--dim); white-space:nowrap; font-variant-numeric: tabular-nums; }
+  .tile .taa.asynchronous { color:var(--fg); } .tile .taa.paradoxical { color:var(--medium); font-weight:700; }
   .tile .nums { display:grid; grid-template-columns: repeat(3, 1fr); margin-top:4px; font-variant-numeric: tabular-nums; }
   .tile .nums b { font-size:26px; display:block; } .tile .nums small { color:var(--dim); font-size:11px; }
   .tile canvas { display:block; width:100%; height:44px; margin-top:4px; }
@@ -67,7 +70,7 @@ function makeTile(bed) {
   const t = document.createElement("div");
   t.className = "tile";
   t.dataset.bed = bed;
-  t.innerHTML = '<div class="top"><span class="name"></span><span class="status"></span></div>' +
+  t.innerHTML = '<div class="top"><span class="name"></span><span class="taa"></span><span class="status"></span></div>' +
     '<div class="nums"><div><b class="rr">–</b><small>RR /min</small></div>' +
     '<div><b class="vt">–</b><small>Vt mL</small></div><div><b class="it">–</b><small>IT s</small></div></div>' +
     '<canvas></canvas><div class="alarm"></div>';
@@ -99,6 +102,13 @@ function update(t, b, size) {
   t.querySelector(".rr").textContent = fmt(f.rr_bpm, 1);
   t.querySelector(".vt").textContent = fmt(f.vt_ml, 0);
   t.querySelector(".it").textContent = fmt(f.it_s, 2);
+  const taa = t.querySelector(".taa"), none = f.taa_deg === null || f.taa_deg === undefined;
+  const relation = none ? "" : (f.phase_relation || "");
+  taa.textContent = none ? "" : "TAA " + fmt(f.taa_deg, 0) + "°";
+  if (taa.className !== "taa " + relation) taa.className = "taa " + relation;
+  taa.title = none ? "" : `thoraco-abdominal phase angle, last minute: ${relation}; thorax ${fmt(f.thorax_share_pct, 0)} % ` +
+    `and left side ${fmt(f.left_share_pct, 0)} % of Vt`;
+  t.dataset.relation = relation;
   t.querySelector(".status").textContent = b.status;
   const w = b.online ? worst(b.alarms) : null;
   t.classList.toggle("offline", !b.online);

@@ -330,8 +330,10 @@ check capture-bad-endpoint 1 "cannot bind" -- "$bin" capture "$dir/mon/exp10#cam
 # A camera that stops mid-run: the monitor carries on with the other and says so.
 head -n 62 "$dir/mon/exp10/cam1/depth.txt" > "$dir/d.txt" && mv "$dir/d.txt" "$dir/mon/exp10/cam1/depth.txt"
 check monitor-camera-stops 0 "ALARM camera_lost: cam1 stopped sending frames" -- "$bin" monitor "$dir/mon/exp10" --rig "$dir/mon/exp10/truth/rig.json" --roi $roi10 --events "$dir/stop.jsonl" -o "$dir/stop-m"
-# -o writes the curve as EDF+ too (docs/exports.md), every alarm an annotation beside the breaths'.
+# -o writes the curve as EDF+ too (docs/exports.md), every alarm an annotation beside the breaths',
+# and the regional curves as signals after Volume (the header's labels, 16 characters each).
 head -c 256 "$dir/stop-m/volume.edf" | grep -q "EDF+C" && grep -a -q "Alarm camera_lost" "$dir/stop-m/volume.edf" && grep -a -q "Inspiration" "$dir/stop-m/volume.edf" && echo "ok   monitor-edf-alarms" || { echo "FAIL monitor-edf-alarms"; ls "$dir/stop-m"; fail=1; }
+head -c 352 "$dir/stop-m/volume.edf" | tail -c 96 | grep -q "^Volume  *Thorax  *Abdomen  *Left  *Right  *EDF Annotations" && echo "ok   monitor-edf-regions" || { echo "FAIL monitor-edf-regions"; head -c 352 "$dir/stop-m/volume.edf" | tail -c 96; fail=1; }
 grep -q '"type":"breath","t_s":[67]' "$dir/stop.jsonl" && echo "ok   monitor-breaths-after-stop" || { echo "FAIL monitor-breaths-after-stop"; fail=1; }
 check monitor-no-rig 1 "--rig RIG.json is required" -- "$bin" monitor "$dir/mon/exp10" -o "$dir/mon-x"
 check monitor-poisson 1 "only --method heightfield" -- "$bin" monitor "$dir/mon/exp10" --rig "$dir/mon/exp10/truth/rig.json" --method poisson

@@ -1,7 +1,8 @@
 // The ward's page (breathcam ward, docs/ward.md), for real, in Debian's
 // headless Chromium, fed by monitors on simulated beds through a Mosquitto
 // broker of the test's own (a free loopback port, stopped at the end):
-// a tile per bed with its figures and curve, the apnea alarm in red and
+// a tile per bed with its figures and curve (and a bed's phase angle once its
+// regions are split), the apnea alarm in red and
 // sorted first, a bed whose monitor is killed greyed out with the time it
 // went quiet, a malformed message counted and ignored. Prints how long after
 // the bed published its alarm the page showed it. Saves a screenshot.
@@ -87,7 +88,9 @@ const monitors = new Map();
 for (const b of beds)
   monitors.set(b.id, start(bin, ["monitor", `sim:${b.preset}`, "--rig", sims[b.preset], "--roi", roi,
     "--fps", "15", "--duration", String(b.duration), "--seed", String(b.seed || 1), "--realtime", "--apnea-s", "5",
-    "--mqtt", mqtt, "--bed", b.id, "--mqtt-keepalive", "5", "--events", `${tmp}/${b.id}.jsonl`],
+    "--mqtt", mqtt, "--bed", b.id, "--mqtt-keepalive", "5", "--events", `${tmp}/${b.id}.jsonl`,
+    // B2's regions split after 8 s (60 by default), so that its tile shows the phase angle.
+    ...(b.id === "B2" ? ["--region-split-s", "8"] : [])],
     `monitor ${b.id}`));
 
 const browser = await chromium.launch({
@@ -103,6 +106,7 @@ try {
     bed: t.dataset.bed, online: t.dataset.online, priority: t.dataset.priority, alarm: t.dataset.alarm,
     cls: t.className, rr: t.querySelector(".rr").textContent, vt: t.querySelector(".vt").textContent,
     it: t.querySelector(".it").textContent, text: t.querySelector(".alarm").textContent,
+    taa: t.querySelector(".taa").textContent, relation: t.dataset.relation,
     alarmTime: t.dataset.alarmTime, shownAt: Number(t.dataset.shownAt || 0) })));
   await until(async () => (await tiles()).filter((t) => t.online === "true").length === nBeds, 120000,
     `${nBeds} beds online`);
@@ -112,6 +116,14 @@ try {
   const b2 = (await tiles()).find((t) => t.bed === "B2");
   check(/^\d+\.\d$/.test(b2.rr) && /^\d+$/.test(b2.vt) && /^\d\.\d\d$/.test(b2.it),
     `B2 shows RR ${b2.rr} /min, Vt ${b2.vt} mL, IT ${b2.it} s`);
+  // The spontaneous infant's chest leads its abdomen by about 19° (docs/regions.md): synchronous.
+  await until(async () => (await tiles()).some((t) => t.bed === "B2" && /^TAA \d+°$/.test(t.taa)),
+    60000, "B2's phase angle");
+  const b2taa = (await tiles()).find((t) => t.bed === "B2");
+  const angle = Number(b2taa.taa.match(/\d+/)[0]);
+  check(angle < 45 && b2taa.relation === "synchronous",
+    `B2 shows its thoraco-abdominal phase angle: ${b2taa.taa} (${b2taa.relation})`);
+  check((await tiles()).find((t) => t.bed === "A1").taa === "", "A1, without regions yet, shows none");
   const curvePixels = await page.$eval('.tile[data-bed="B2"] canvas', (c) => {
     const g = c.getContext("2d").getImageData(0, 0, c.width, c.height).data;
     let n = 0;

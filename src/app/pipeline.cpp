@@ -429,8 +429,9 @@ void add_breath_fit_flags(CLI::App* cmd, BreathFitOptions& o, const std::string&
   o.flow = parse_flow_profile(flow_default);
   cmd->add_option_function<std::string>(
          "--inspiratory-flow", [&o](const std::string& v) { o.flow = parse_flow_profile(v); },
-         "The inspiratory flow profile of the breath fit: auto (fitted), constant (volume "
-         "control), decelerating (pressure control), sinusoidal (spontaneous)")
+         "The inspiratory flow profile of the breath fit: auto (fitted; a warning when the "
+         "curve does not settle it and Vt depends on it), constant (volume control), "
+         "decelerating (pressure control), sinusoidal (spontaneous)")
       ->default_str(flow_default)
       ->check(CLI::IsMember({"auto", "constant", "decelerating", "sinusoidal"}));
   cmd->add_flag_callback(

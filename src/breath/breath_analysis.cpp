@@ -9,6 +9,7 @@
 #include <limits>
 
 #include "breath/detail/detection.h"
+#include "breath/detail/flow_check.h"
 #include "breath/detail/format.h"
 #include "breath/detail/summary.h"
 #include "breath/detail/uniform.h"
@@ -407,6 +408,8 @@ BreathSummary analyse_breaths(const std::vector<VolumeSample>& curve, const Brea
     r.breaths[k].fit_rms_ml = f.fit_rms_ml;
   }
   detail::summarise(r, swing, det.sigma, curve.front().t_s, curve.back().t_s, o);
+  if (r.vt_ml)
+    if (const auto w = detail::unsettled_flow_warning(fits)) r.warnings.push_back(*w);
   return r;
 }
 

@@ -301,6 +301,19 @@ double solve(const std::vector<VolumeSample>& curve, double ta, double tb, doubl
   return summary.IsSolutionUsable() ? summary.final_cost : std::numeric_limits<double>::infinity();
 }
 
+// The inspiratory flow's parameters a fit used, for Akaike's count: κ and w
+// each where it lies inside its bounds and acts (κ does nothing at w = 1; w
+// counts only where it was free, mix_free). At a bound a parameter is one of
+// the nested shapes (constant flow is κ = 0, w = 0; sinusoidal w = 1), and
+// counting it would make that shape pay for a freedom it did not use.
+double flow_parameters(const Shape& shape, bool mix_free) {
+  constexpr double kInside = 1e-3;
+  const double w = shape[kMix], kappa = shape[kKappa];
+  const bool w_inside = mix_free && w > kInside && w < 1 - kInside;
+  const bool kappa_acts = kappa > kInside && w < 1 - kInside;
+  return (w_inside ? 1 : 0) + (kappa_acts ? 1 : 0);
+}
+
 double median_interval(const std::vector<VolumeSample>& curve) {
   std::vector<double> d;
   for (size_t i = 1; i < curve.size(); ++i) d.push_back(curve[i].t_s - curve[i - 1].t_s);
@@ -409,7 +422,7 @@ std::vector<FittedBreath> fit_breaths_from_zero(const std::vector<VolumeSample>&
     // when Vuong's test says it fits the run's samples better consistently,
     // not by the few samples of an artefact; the passive kind, the
     // physiology's default, stays otherwise.
-    bool cosine_kept = false, brake_kept = false;
+    bool cosine_kept = false, brake_kept = false, paused_kept = false;
     const auto [first_sample, end_sample] = samples_within(curve, ta, tb);
     const double samples = static_cast<double>(end_sample - first_sample);
     // Only a model that explains the run can be told from another by its
@@ -507,11 +520,46 @@ std::vector<FittedBreath> fit_breaths_from_zero(const std::vector<VolumeSample>&
       // is found more often than a nested parameter's chance would say.
       double bar = sinusoidal_kept ? std::min(cost_free, cost - 2) : cost_free;
       if (brake_kept) bar = std::min(bar, cost);
-      if (seen && c < bar - parameter_worth) cost = c, p.swap(p_paused), shape = shape_paused;
+      if (seen && c < bar - parameter_worth)
+        cost = c, p.swap(p_paused), shape = shape_paused, paused_kept = true;
     }
     if (!std::isfinite(cost)) continue;
+    // The other kind of flow, from its own start: how far the figures depend
+    // on a choice the samples may not settle (docs/breath.md, "The
+    // inspiratory shape in noise"). Its evidence against the kept fit by
+    // Akaike, each fit's shape parameters counted (the free shape's κ and w,
+    // decelerating flow's κ, a pause, a braking).
+    Params p_other;
+    Shape shape_other{};
+    double other_weight = 0;
+    bool have_other = false;
+    const bool other_sinusoidal = shape[kMix] < 0.5;
+    if (o.flow == FlowProfile::Auto && o.compare_flow_shapes) {
+      const double kept_parameters =
+          flow_parameters(shape, !(sinusoidal_kept || cosine_kept) && !paused_kept) +
+          (paused_kept ? 1 : 0) + (brake_kept ? 1 : 0);
+      BreathFitOptions o_other = o;
+      o_other.flow = other_sinusoidal ? FlowProfile::Sinusoidal : FlowProfile::Decelerating;
+      start_run(curve, guesses, run.first, m, dt, 0, false, o_other, p_other, shape_other);
+      const double c = solve(curve, ta, tb, sigma, p_other, shape_other, o_other, false);
+      have_other = std::isfinite(c);
+      if (have_other) {
+        const double gap = (c + (other_sinusoidal ? 0 : flow_parameters(shape_other, false))) -
+                           (cost + kept_parameters);
+        other_weight = 1 / (1 + std::exp(std::clamp(gap, -50.0, 50.0)));
+      }
+    }
     for (int j = 0; j < m; ++j) {
       FittedBreath& f = out[run.first + j];
+      if (have_other) {
+        const auto& q = p_other[j];
+        const double end = p_other[j + 1][kT0];
+        f.other_flow_vt_ml =
+            0.5 * (2 * q[kRise] + q[kLevel] - breath_value(q.data(), shape_other.data(), end));
+        f.other_flow_it_s = std::exp(q[kLogTi]);
+        f.other_flow_weight = other_weight;
+        f.other_flow_sinusoidal = other_sinusoidal;
+      }
       const auto& q = p[j];
       f.t_start_s = q[kT0];
       f.t_peak_s = q[kT0] + std::exp(q[kLogTi]);

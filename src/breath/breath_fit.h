@@ -38,6 +38,7 @@
 /// (the last breath's ti, the run's shape). Each breath's least squares is
 /// started by a search (its onset and peak on a grid, the levels solved
 /// exactly), not at the guesses alone. docs/breath.md has the measurements.
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -91,6 +92,12 @@ struct BreathFitOptions {
   /// breaths' Vt +8 % at 7 fps, SNR 10.)
   double pause_prior = 0.2;
   int max_iterations = 50;  ///< of the least-squares solve of a run
+  /// Under FlowProfile::Auto, each run is also fitted with the other kind of
+  /// inspiratory flow (sinusoidal where the kept fit's flow is a
+  /// ventilator's, decelerating where it is sinusoidal), so that the
+  /// analysis can say when the curve does not settle the flow and the
+  /// figures depend on it (FittedBreath::other_flow_*). One solve more a run.
+  bool compare_flow_shapes = true;
 };
 
 /// A breath as the analysis first found it: trough, peak and end trough,
@@ -114,7 +121,15 @@ struct FittedBreath {
   double brake_s =
       0;  ///< passive expiration: the muscles' release time (β·τ), 0 when released at once
   double fit_rms_ml = 0;  ///< rms of the samples about the model over [t_start, t_end)
-  bool ok = false;        ///< false: failed or not trusted; keep the local fits
+  /// compare_flow_shapes: the breath's Vt ((insp + exp) / 2, mL) and IT (s)
+  /// from its run fitted with the other kind of flow, and that fit's Akaike
+  /// weight against the kept one (0–1: its share of the evidence, each fit's
+  /// shape parameters counted). NaN and 0 where there is none.
+  double other_flow_vt_ml = std::numeric_limits<double>::quiet_NaN();
+  double other_flow_it_s = std::numeric_limits<double>::quiet_NaN();
+  double other_flow_weight = 0;
+  bool other_flow_sinusoidal = false;  ///< the other fit's flow is sinusoidal (else decelerating)
+  bool ok = false;                     ///< false: failed or not trusted; keep the local fits
 };
 
 /// curve: samples in time order; guesses: breaths in time order, adjacent

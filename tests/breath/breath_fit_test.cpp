@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "breath/breath_analysis.h"
+#include "breath/detail/flow_check.h"
 #include "breath/detail/vuong.h"
 #include "curves.h"
 #include "sim/breathing.h"
@@ -437,6 +438,55 @@ TEST(Vuong, ClosedForm) {
   // Every sample equally better by 0.5 (sum 2.5), less 3: beyond doubt, the other way.
   EXPECT_EQ(detail::vuong_z(std::vector<double>(5, 1.0), std::vector<double>(5, 0.0), 3),
             -HUGE_VAL);
+}
+
+// The other kind of inspiratory flow is fitted beside the kept one, and the
+// analysis says when the curve does not settle which (docs/breath.md, "The
+// inspiratory shape in noise"). A clean ventilator curve settles it: the
+// sinusoidal fit holds no evidence. Spontaneous infant breaths at SNR 3 and
+// 15 fps do not: the two shapes' Vt differ by several % (+11.75 % and
+// +7.5 % on the bench's draws), and the evidence is shared.
+TEST(BreathFit, SaysWhenTheCurveDoesNotSettleTheFlow) {
+  const auto vc = test::ventilator(500, 20, 0.9, 0.4, 0.37, 32);
+  const auto f = fit_breaths(sample(vc, 30, 30, 0, 1), guesses(vc, 1, 29, 30, 7), 0.01);
+  ASSERT_GE(f.size(), 6u);
+  for (const auto& x : f) {
+    ASSERT_TRUE(x.ok);
+    EXPECT_TRUE(std::isfinite(x.other_flow_vt_ml));
+    EXPECT_TRUE(x.other_flow_sinusoidal);
+    EXPECT_LT(x.other_flow_weight, 1e-6);
+  }
+  EXPECT_FALSE(detail::unsettled_flow_warning(f));
+
+  int said = 0, reported = 0;
+  for (unsigned seed = 0; seed < 8; ++seed) {
+    const auto c = sim::BreathingCurve::spontaneous(sim::SpontaneousSettings{}, 60, 100 + seed);
+    const auto curve = sample(c, 60, 15, 10.0, 31 + seed);  // 30 mL breaths: SNR 3
+    double truth = 0;
+    int n = 0;
+    for (const auto& b : c.breaths())
+      if (b.t_start_s > 0.5 && b.t_end_s() < 59.5) truth += b.vt_ml, ++n;
+    truth /= n;
+    BreathOptions o;
+    const BreathSummary with = analyse_breaths(curve, o);
+    o.fit.compare_flow_shapes = false;
+    const BreathSummary without = analyse_breaths(curve, o);
+    // The comparison changes no figure: the kept fit is the same.
+    EXPECT_EQ(with.vt_ml, without.vt_ml) << "seed " << seed;
+    EXPECT_EQ(with.it_s, without.it_s) << "seed " << seed;
+    const bool warned = std::any_of(with.warnings.begin(), with.warnings.end(), [](const auto& w) {
+      return w.find("which the curve does not ") != std::string::npos;
+    });
+    for (const auto& w : without.warnings)
+      EXPECT_EQ(w.find("does not settle"), std::string::npos) << "seed " << seed;
+    if (!with.vt_ml) continue;
+    ++reported, said += warned;
+    std::printf("seed %u: Vt %.2f for %.2f mL, warned %d\n", seed, *with.vt_ml, truth, int(warned));
+    // A Vt this far off is said to depend on the flow.
+    if (std::abs(*with.vt_ml / truth - 1) > 0.1) EXPECT_TRUE(warned) << "seed " << seed;
+  }
+  ASSERT_GE(reported, 4);
+  EXPECT_GE(said, 2);
 }
 
 // Off, nothing is fitted.

@@ -14,6 +14,8 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <tuple>
+#include <utility>
 
 namespace breathcam {
 
@@ -314,6 +316,13 @@ double flow_parameters(const Shape& shape, bool mix_free) {
   return (w_inside ? 1 : 0) + (kappa_acts ? 1 : 0);
 }
 
+// Breath j's inspired volume (its rise) and expired volume (from its peak to
+// the model's value at the next onset).
+std::pair<double, double> breath_volumes(const Params& p, const Shape& shape, int j) {
+  const auto& q = p[j];
+  return {q[kRise], q[kLevel] + q[kRise] - breath_value(q.data(), shape.data(), p[j + 1][kT0])};
+}
+
 double median_interval(const std::vector<VolumeSample>& curve) {
   std::vector<double> d;
   for (size_t i = 1; i < curve.size(); ++i) d.push_back(curve[i].t_s - curve[i - 1].t_s);
@@ -552,11 +561,9 @@ std::vector<FittedBreath> fit_breaths_from_zero(const std::vector<VolumeSample>&
     for (int j = 0; j < m; ++j) {
       FittedBreath& f = out[run.first + j];
       if (have_other) {
-        const auto& q = p_other[j];
-        const double end = p_other[j + 1][kT0];
-        f.other_flow_vt_ml =
-            0.5 * (2 * q[kRise] + q[kLevel] - breath_value(q.data(), shape_other.data(), end));
-        f.other_flow_it_s = std::exp(q[kLogTi]);
+        const auto [insp, exp] = breath_volumes(p_other, shape_other, j);
+        f.other_flow_vt_ml = 0.5 * (insp + exp);
+        f.other_flow_it_s = std::exp(p_other[j][kLogTi]);
         f.other_flow_weight = other_weight;
         f.other_flow_sinusoidal = other_sinusoidal;
       }
@@ -564,8 +571,7 @@ std::vector<FittedBreath> fit_breaths_from_zero(const std::vector<VolumeSample>&
       f.t_start_s = q[kT0];
       f.t_peak_s = q[kT0] + std::exp(q[kLogTi]);
       f.t_end_s = p[j + 1][kT0];
-      f.insp_ml = q[kRise];
-      f.exp_ml = q[kLevel] + q[kRise] - breath_value(q.data(), shape.data(), f.t_end_s);
+      std::tie(f.insp_ml, f.exp_ml) = breath_volumes(p, shape, j);
       f.tau_s = std::exp(q[kLogTau]);
       f.kappa = shape[kKappa];
       f.sinusoidal_share = shape[kMix];

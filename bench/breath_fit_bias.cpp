@@ -10,7 +10,8 @@
 // (`--no-breath-fit`). Truth: the mean Vt and IT of the breaths wholly inside
 // [0.5, 59.5] s. Printed per pattern, rate and SNR: runs that gave Vt and IT,
 // their mean error (the bias, %, s), their mean |Vt error| (%), the SD of the
-// run's IT error between runs, and the mean analysis time.
+// run's IT error between runs, the mean analysis time, and how many of them
+// were warned that the curve does not settle the inspiratory flow.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -60,6 +61,7 @@ sim::BreathingCurve make_curve(const Pattern& p, uint64_t seed) {
 
 struct Tally {
   int runs = 0;
+  int unsettled = 0;  // runs whose report says the curve does not settle the inspiratory flow
   double vt_err = 0, vt_abs = 0, it_err = 0, it_err2 = 0, seconds = 0;
 };
 
@@ -90,7 +92,8 @@ int main(int argc, char** argv) {
   if (snr.empty()) snr = {4, 6, 10};
   std::printf(
       "pattern | fps | SNR | runs: Vt bias / mean |Vt error| / IT bias ± SD between runs / s a "
-      "run, whole-breath fit | the same, local fits only\n");
+      "run / runs warned that the curve does not settle the flow, whole-breath fit | the same, "
+      "local fits only\n");
   for (const Pattern& p : patterns())
     if (std::string(p.name).find(only) != std::string::npos)
       for (double f : fps)
@@ -118,6 +121,11 @@ int main(int argc, char** argv) {
               t[k].seconds +=
                   std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
               if (!r.vt_ml || !r.it_s) continue;
+              for (const std::string& w : r.warnings)
+                if (w.find("which the curve does not settle") != std::string::npos) {
+                  ++t[k].unsettled;
+                  break;
+                }
               const double e = 100 * (*r.vt_ml / vt - 1);
               t[k].vt_err += e, t[k].vt_abs += std::abs(e), t[k].it_err += *r.it_s - it;
               t[k].it_err2 += (*r.it_s - it) * (*r.it_s - it);
@@ -131,8 +139,9 @@ int main(int argc, char** argv) {
                 x.runs > 1
                     ? std::sqrt(std::max(0.0, (x.it_err2 - x.it_err * x.it_err / n) / (n - 1)))
                     : 0.0;
-            std::printf(" %d runs: %+.2f %% / %.2f %% / %+.3f ± %.3f s / %.2f s |", x.runs,
-                        x.vt_err / n, x.vt_abs / n, x.it_err / n, it_sd, x.seconds / seeds);
+            std::printf(" %d runs: %+.2f %% / %.2f %% / %+.3f ± %.3f s / %.2f s / %d |", x.runs,
+                        x.vt_err / n, x.vt_abs / n, x.it_err / n, it_sd, x.seconds / seeds,
+                        x.unsettled);
           }
           std::printf("\n");
           std::fflush(stdout);

@@ -109,13 +109,14 @@ int main(int argc, char** argv) {
           ++wrong;
         if (verbose && !ok) {
           const RateEstimate& e = b.spectral;
-          std::fprintf(stderr,
-                       "%g m seed %llu truth %.2f: rr %s (%s), quality %.2f, spectral %s "
-                       "(peak %.2f, fa %.2g, coloured %.2g, robust %d)\n",
-                       d, static_cast<unsigned long long>(o.seed), truth,
-                       b.rr_bpm ? std::to_string(*b.rr_bpm).c_str() : "null", b.rr_source.c_str(),
-                       b.quality, e.rate_bpm ? std::to_string(*e.rate_bpm).c_str() : "null",
-                       e.peak_bpm, e.false_alarm, e.coloured_false_alarm, e.robust ? 1 : 0);
+          std::fprintf(
+              stderr,
+              "%g m seed %llu truth %.2f: rr %s (%s), quality %.2f, spectral %s "
+              "(peak %.2f, fa %.2g, coloured %.2g, robust %d; background α %.1f, white %.2f)\n",
+              d, static_cast<unsigned long long>(o.seed), truth,
+              b.rr_bpm ? std::to_string(*b.rr_bpm).c_str() : "null", b.rr_source.c_str(), b.quality,
+              e.rate_bpm ? std::to_string(*e.rate_bpm).c_str() : "null", e.peak_bpm, e.false_alarm,
+              e.coloured_false_alarm, e.robust ? 1 : 0, e.background_alpha, e.background_white);
           for (const std::string& w : b.warnings) std::fprintf(stderr, "    %s\n", w.c_str());
         }
       }

@@ -258,9 +258,12 @@ double solve_run(const std::vector<VolumeSample>& curve, double ta, double tb, d
         new ceres::AutoDiffCostFunction<NoPause, 1, kShapeSlots>(new NoPause{1 / o.pause_prior}),
         nullptr, shape.data());
   }
-  // Ceres logs through glog; a solve's own trouble is reported by its result.
+  // Ceres logs through glog; a solve's own trouble is reported by its result
+  // (its "Terminating: … consecutive invalid steps" is logged as an error,
+  // and reached the terminal, glog's "Logging before InitGoogleLogging()"
+  // with it, in a run of bench/breath_sweep).
   static const bool quiet = [] {
-    FLAGS_minloglevel = google::GLOG_ERROR;
+    FLAGS_minloglevel = google::GLOG_FATAL;
     return true;
   }();
   (void)quiet;

@@ -121,11 +121,7 @@ int main(int argc, char** argv) {
               t[k].seconds +=
                   std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
               if (!r.vt_ml || !r.it_s) continue;
-              for (const std::string& w : r.warnings)
-                if (w.find("which the curve does not settle") != std::string::npos) {
-                  ++t[k].unsettled;
-                  break;
-                }
+              t[k].unsettled += r.flow_unsettled;
               const double e = 100 * (*r.vt_ml / vt - 1);
               t[k].vt_err += e, t[k].vt_abs += std::abs(e), t[k].it_err += *r.it_s - it;
               t[k].it_err2 += (*r.it_s - it) * (*r.it_s - it);

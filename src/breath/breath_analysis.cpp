@@ -409,7 +409,10 @@ BreathSummary analyse_breaths(const std::vector<VolumeSample>& curve, const Brea
   }
   detail::summarise(r, swing, det.sigma, curve.front().t_s, curve.back().t_s, o);
   if (r.vt_ml)
-    if (const auto w = detail::unsettled_flow_warning(fits)) r.warnings.push_back(*w);
+    if (const auto w = detail::unsettled_flow_warning(fits)) {
+      r.flow_unsettled = true;
+      r.warnings.push_back(*w);
+    }
   return r;
 }
 

@@ -128,6 +128,11 @@ struct BreathSummary {
   /// The breaths' median rise/fall on the smoothed curve ÷ its noise σ.
   double detection_snr = 0;
   RateEstimate spectral;  ///< the whole curve's spectral rate
+  /// The breaths fitted with the other kind of inspiratory flow give a Vt
+  /// that differs from the kept fit's by over 2 standard errors, and that fit
+  /// holds a share of the evidence: Vt and IT depend on a flow shape the
+  /// curve does not settle (a warning says by how much).
+  bool flow_unsettled = false;
   std::vector<std::string> warnings;
 };
 

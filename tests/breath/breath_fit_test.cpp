@@ -474,9 +474,15 @@ TEST(BreathFit, SaysWhenTheCurveDoesNotSettleTheFlow) {
     // The comparison changes no figure: the kept fit is the same.
     EXPECT_EQ(with.vt_ml, without.vt_ml) << "seed " << seed;
     EXPECT_EQ(with.it_s, without.it_s) << "seed " << seed;
-    const bool warned = std::any_of(with.warnings.begin(), with.warnings.end(), [](const auto& w) {
-      return w.find("which the curve does not ") != std::string::npos;
-    });
+    const bool warned = with.flow_unsettled;
+    // The flag and its warning go together.
+    EXPECT_EQ(warned, std::any_of(with.warnings.begin(), with.warnings.end(),
+                                  [](const auto& w) {
+                                    return w.find("which the curve does not settle") !=
+                                           std::string::npos;
+                                  }))
+        << "seed " << seed;
+    EXPECT_FALSE(without.flow_unsettled) << "seed " << seed;
     for (const auto& w : without.warnings)
       EXPECT_EQ(w.find("does not settle"), std::string::npos) << "seed " << seed;
     if (!with.vt_ml) continue;

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The whole test suite on a fresh Debian 12 machine: installs what is missing,
 # builds, runs every unit test with ctest.
-# Usage: scripts/test.sh [--sanitize]   (--sanitize: the same tests built with ASan + UBSan)
+# Usage: scripts/test.sh [--sanitize]   (--sanitize: the tests built with ASan + UBSan, all but
+# those labelled long, which repeat what the short ones run)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
@@ -18,7 +19,8 @@ fi
 if [ "${1:-}" = "--sanitize" ]; then
   bash scripts/build.sh --sanitize
   export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
-  ctest --test-dir build-asan --output-on-failure -j "$(nproc)"
+  # Without the tests labelled long (tests/CMakeLists.txt): the release build runs them.
+  ctest --test-dir build-asan --output-on-failure -j "$(nproc)" -LE long
 else
   bash scripts/build.sh
   ctest --test-dir build --output-on-failure -j "$(nproc)"

@@ -1,13 +1,26 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# breathcam_test(NAME SOURCES… LIBS …): one GoogleTest binary, each TEST a ctest case.
+# breathcam_test(NAME SOURCES… LIBS … [LONG Suite.Test…]): one GoogleTest binary, each TEST a
+# ctest case. The LONG ones carry the ctest label "long": each takes over 40 s under the
+# sanitizers (about 5 s or more in the release build), mostly because it repeats a
+# seeded draw many times for a statistical claim. scripts/test.sh --sanitize leaves them
+# out (ctest -LE long): they run the code the short tests run, many times over, and
+# together took most of CI's 90 minutes under ASan. The release build runs every test.
 function(breathcam_test name)
-  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS;LONG" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/tests)
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "BREATHCAM_TEST_TMP=${CMAKE_BINARY_DIR}/test-tmp")
+  set(env "BREATHCAM_TEST_TMP=${CMAKE_BINARY_DIR}/test-tmp")
+  if(T_LONG)
+    list(JOIN T_LONG ":" long_filter)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "-${long_filter}" PROPERTIES ENVIRONMENT "${env}")
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "${long_filter}"
+                         PROPERTIES ENVIRONMENT "${env}" LABELS long)
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${env}")
+  endif()
 endfunction()
 
 breathcam_test(io_tests
@@ -23,7 +36,10 @@ target_compile_definitions(io_tests PRIVATE
 breathcam_test(calib_tests
   SOURCES calib/board_geometry_test.cpp calib/rigid_fit_test.cpp calib/calibrate_test.cpp
           calib/board_alignment_test.cpp calib/board_pattern_test.cpp
-  LIBS breathcam::calib breathcam::sim)
+  LIBS breathcam::calib breathcam::sim
+  LONG Calibrate.CalibratedCamerasAgreeOnTheBed Calibrate.DefaultRigWithinGoals Calibrate.EveryMethodRecoversThePose
+       Calibrate.CameraThatSeesNoMattressChangesNothing Calibrate.PillowBesideTheBoardChangesNothing
+       BoardAlignment.SaturatedPixelsAreLeftOut BoardAlignment.RecoversAnObliqueFarCamera)
 # Open3D is not built with sanitizers; its reader is checked in the plain build only.
 if(NOT BREATHCAM_SANITIZE)
   breathcam_test(open3d_tests SOURCES calib/open3d_reader_test.cpp LIBS breathcam::io Open3D::Open3D)
@@ -32,7 +48,8 @@ breathcam_test(sim_tests
   SOURCES sim/breathing_test.cpp sim/phantom_test.cpp sim/sensor_test.cpp sim/board_render_test.cpp
           sim/simulation_test.cpp
           sim/chest_depth_test.cpp
-  LIBS breathcam::sim breathcam::calib)
+  LIBS breathcam::sim breathcam::calib
+  LONG ChestDepth.CurveNoiseScalesAsDepthSquared ChestDepth.SnrIsAboutOneAtTwoToThreeMetres)
 
 # net/mqtt_client_test.cpp starts its own mosquitto (Debian's) on a free loopback port.
 breathcam_test(net_tests SOURCES net/frame_link_test.cpp net/curve_test.cpp net/mqtt_client_test.cpp LIBS breathcam::net)
@@ -46,9 +63,10 @@ target_include_directories(session_to_bag PRIVATE ${PROJECT_SOURCE_DIR}/src ${PR
 target_link_libraries(session_to_bag PRIVATE breathcam::io breathcam::rosbag)
 add_test(NAME cli.end_to_end COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_test.sh $<TARGET_FILE:breathcam> $<TARGET_FILE:session_to_mkv>
          $<TARGET_FILE:session_to_bag>)
-# The longest test by far (17 min under ASan): a clean checkout has no ctest cost history, so
-# without this it would start last and run alone at the end.
-set_tests_properties(cli.end_to_end PROPERTIES COST 1000)
+# The longest test by far (8 min in release, 25 min under ASan, where it is left out with the
+# other long ones): a clean checkout has no ctest cost history, so without the cost it would
+# start last and run alone at the end.
+set_tests_properties(cli.end_to_end PROPERTIES COST 1000 LABELS long)
 
 # monitor --mqtt through a broker of the test's own (Debian's mosquitto and
 # mosquitto-clients; scripts/install-deps.sh installs them): about a minute of
@@ -68,7 +86,9 @@ breathcam_test(ward_tests SOURCES ward/ward_state_test.cpp LIBS breathcam::ward 
 breathcam_test(volume_tests
   SOURCES volume/heightfield_test.cpp volume/auto_roi_test.cpp volume/poisson_volume_test.cpp
     volume/torso_regions_test.cpp
-  LIBS breathcam::volume breathcam::sim)
+  LIBS breathcam::volume breathcam::sim
+  LONG AutoRoi.FindsATorsoBreathingOutOfStep AutoRoi.FindsASmallBreathAtSevenFps AutoRoi.NothingBreathing
+       AutoRoi.FindsTheBreathingTorsoAndNotTheHead PoissonVolume.TracksABreath Heightfield.SmoothFrameErrorIsTakenOut)
 
 breathcam_test(surface_tests
   SOURCES surface/surface_test.cpp
@@ -78,7 +98,17 @@ breathcam_test(breath_tests
   SOURCES breath/breath_analysis_test.cpp breath/breath_fit_test.cpp breath/breath_monitor_test.cpp
           breath/chest_depth_analysis_test.cpp breath/noise_background_test.cpp
           breath/thoraco_abdominal_test.cpp breath/regional_breaths_test.cpp breath/tidal_flow_test.cpp
-  LIBS breathcam::breath breathcam::sim)
+  LIBS breathcam::breath breathcam::sim
+  LONG BreathFit.CosineFallInNoise BreathFit.BrakedFallInNoise BreathFit.SpontaneousInNoiseKeepsItsShape
+       BreathFit.SaysWhenTheCurveDoesNotSettleTheFlow
+       ChestDepthAnalysis.ARhythmBeyondDoubtGivesTheRateAlone ChestDepthAnalysis.DriftAloneIsNoConfidentRate
+       ChestDepthAnalysis.RateAtOneMetre ChestDepthAnalysis.RateAtTwoMetres ChestDepthAnalysis.RateAtThreeMetres
+       BreathMonitor.StreamedBreathsMatchTheWholeCurve BreathMonitor.TorsoLeavingTheRoiIsSignalLost
+       RegionalBreaths.RegionsLagTheWholeByTheirPhase RegionalBreaths.SharesInNoiseAtSevenFps
+       RegionalBreaths.SharesAndPhaseOfClosedFormRegions
+       BreathAnalysis.VentilatorCurvesWithNoiseFindEveryBreath BreathAnalysis.ABreathEndedByARiseAtTheRecordingsEndCounts
+       BreathAnalysis.AMovementIsNamedAndItsBreathsNotCounted BreathAnalysis.SinusoidalCurveInNoiseWithTheBreathFit
+       BreathAnalysis.ExpirationWhoseFlowPeaksLateInNoise)
 
 breathcam_test(report_tests
   SOURCES report/report_test.cpp report/fhir_bundle_test.cpp report/fhir_folder_test.cpp report/edf_export_test.cpp

@@ -30,6 +30,10 @@ target_link_libraries(volume_accuracy PRIVATE breathcam::volume breathcam::sim)
 add_executable(chest_depth_rates chest_depth_rates.cpp)
 target_include_directories(chest_depth_rates PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(chest_depth_rates PRIVATE breathcam::breath breathcam::sim)
+# Not a Google Benchmark: the rate of paced breathing in noise of several colours (issue 11).
+add_executable(noise_colour_rates noise_colour_rates.cpp)
+target_include_directories(noise_colour_rates PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(noise_colour_rates PRIVATE breathcam::breath breathcam::sim)
 
 # Reading speed of vendors' recordings (issue 14).
 add_executable(recording_bench recording_bench.cpp)

@@ -11,8 +11,6 @@
 // --invert analyses the raw depth (inspiration down), as a user who forgets `analyse --invert`.
 // usage: chest_depth_rates [--seeds N] [--distances 1,2,2.5,3] [--no-breathing] [--invert]
 //        [--verbose]
-#include <unsupported/Eigen/FFT>
-
 #include <cmath>
 #include <complex>
 #include <cstdio>
@@ -22,33 +20,12 @@
 #include <vector>
 
 #include "breath/breath_analysis.h"
+#include "plain_periodogram.h"
 #include "sim/chest_depth.h"
 
 using namespace breathcam;
 
-namespace {
-
-// The top peak of the mean-removed curve's periodogram in 4–150 /min.
-double plain_periodogram_bpm(const std::vector<VolumeSample>& c) {
-  const int n = static_cast<int>(c.size());
-  const double dt = (c.back().t_s - c.front().t_s) / (n - 1);
-  double m = 0;
-  for (const VolumeSample& s : c) m += s.volume_ml / n;
-  int nfft = 1;
-  while (nfft < 8 * n) nfft *= 2;
-  std::vector<double> in(nfft, 0.0);
-  for (int i = 0; i < n; ++i) in[i] = c[i].volume_ml - m;
-  Eigen::FFT<double> fft;
-  std::vector<std::complex<double>> X;
-  fft.fwd(X, in);
-  const double df = 1 / (nfft * dt);
-  int best = -1;
-  for (int k = static_cast<int>(std::ceil(4 / 60.0 / df)); k <= 2.5 / df && k < nfft / 2; ++k)
-    if (best < 0 || std::norm(X[k]) > std::norm(X[best])) best = k;
-  return 60 * best * df;
-}
-
-}  // namespace
+using bench::plain_periodogram_bpm;
 
 int main(int argc, char** argv) {
   int seeds = 20;

@@ -12,7 +12,6 @@
 // usage: chest_depth_rates [--seeds N] [--distances 1,2,2.5,3] [--no-breathing] [--invert]
 //        [--verbose]
 #include <cmath>
-#include <complex>
 #include <cstdio>
 #include <cstdlib>
 #include <sstream>

@@ -130,10 +130,7 @@ int main(int argc, char** argv) {
         st.it_s = 0.4 * 60 / rr, st.it_cv = 0.03, st.tau_s = 60 / rr / 6;
         const auto c = sim::BreathingCurve::spontaneous(st, 66, seed);
         const std::vector<VolumeSample> curve = noisy_curve(c, colour, vt / snr, seed);
-        std::vector<double> peaks;  // eq. 4 over the breaths inside the curve
-        for (const sim::Breath& b : c.breaths())
-          if (b.t_start_s >= 0 && b.t_end_s() <= 65) peaks.push_back(b.t_start_s + b.ti_s);
-        const double truth = 60.0 * (peaks.size() - 1) / (peaks.back() - peaks.front());
+        const double truth = sim::true_rate_bpm(c.breaths(), 0, 65);  // eq. 4
         const BreathSummary r = analyse_breaths(curve);
         const bool ok = r.rr_bpm && breathing && std::abs(*r.rr_bpm - truth) <= 1;
         if (!r.rr_bpm)

@@ -114,6 +114,17 @@ BreathingCurve BreathingCurve::spontaneous(const SpontaneousSettings& s, double 
   return BreathingCurve(std::move(breaths));
 }
 
+double true_rate_bpm(const std::vector<Breath>& breaths, double first_s, double last_s) {
+  double first = 0, last = 0;
+  int n = 0;
+  for (const Breath& b : breaths)
+    if (b.t_start_s >= first_s && b.t_end_s() <= last_s) {
+      if (n++ == 0) first = b.t_peak_s();
+      last = b.t_peak_s();
+    }
+  return n > 1 ? 60.0 * (n - 1) / (last - first) : 0.0;
+}
+
 double BreathingCurve::volume_ml(double t_s) const {
   auto it = std::upper_bound(breaths_.begin(), breaths_.end(), t_s,
                              [](double t, const Breath& b) { return t < b.t_start_s; });

@@ -101,4 +101,9 @@ class BreathingCurve {
   std::vector<Breath> breaths_;  // sorted, non-overlapping
 };
 
+/// The true rate as eq. 4 counts it, /min: 60 (n − 1) / (last peak − first
+/// peak) over the n breaths complete within [first_s, last_s] (start ≥ first_s,
+/// end ≤ last_s); 0 with fewer than two. breaths: in time order.
+double true_rate_bpm(const std::vector<Breath>& breaths, double first_s, double last_s);
+
 }  // namespace breathcam::sim

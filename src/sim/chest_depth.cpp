@@ -322,16 +322,7 @@ ChestDepthCurve ChestDepthSimulator::run() const {
 }
 
 double ChestDepthCurve::true_rate_bpm() const {
-  if (curve.empty()) return 0;
-  const double t0 = curve.front().t_s, t1 = curve.back().t_s;
-  double first = 0, last = 0;
-  int n = 0;
-  for (const Breath& b : breaths)
-    if (b.t_start_s >= t0 && b.t_end_s() <= t1) {
-      if (n++ == 0) first = b.t_peak_s();
-      last = b.t_peak_s();
-    }
-  return n > 1 ? 60.0 * (n - 1) / (last - first) : 0.0;
+  return curve.empty() ? 0.0 : sim::true_rate_bpm(breaths, curve.front().t_s, curve.back().t_s);
 }
 
 ChestDepthCurve chest_depth_curve(const ChestDepthOptions& options) {

@@ -34,6 +34,18 @@ TEST(Ventilator, PeakToTroughIsVtAndTimingIsExact) {
   EXPECT_NEAR(tmax, br.t_peak_s(), 2e-4);
 }
 
+// Eq. 4 over the breaths complete in the span: a ventilator's set rate; a
+// breath cut by either end is left out, and fewer than two give 0.
+TEST(TrueRate, CountsTheBreathsCompleteInTheSpan) {
+  VentilatorSettings v;                                   // 20 /min: a breath every 3 s
+  v.pause_s = 0.2;                                        // the peak is where inspiratory flow ends
+  const auto c = BreathingCurve::ventilator(v, 30, 1.0);  // breaths start at −1, 2, 5, …
+  EXPECT_NEAR(true_rate_bpm(c.breaths(), 0, 30), 20.0, 1e-9);
+  EXPECT_NEAR(true_rate_bpm(c.breaths(), 2, 8), 20.0, 1e-9);  // the breaths at 2 and 5
+  EXPECT_EQ(true_rate_bpm(c.breaths(), 2, 7.9), 0.0);         // the one at 5 ends at 8
+  EXPECT_EQ(true_rate_bpm(c.breaths(), 0, 1), 0.0);
+}
+
 TEST(Ventilator, ExpirationIsExponentialWithTimeConstant) {
   VentilatorSettings s{100, 30, 0.9, 0.3};
   const BreathingCurve c = BreathingCurve::ventilator(s, 10, 0.0);

@@ -17,7 +17,7 @@
 //                     over 3 samples (0.2 s), as a depth filter's or a fixed
 //                     speckle pattern's error is
 //
-// usage: noise_colour_rates [--snr 1] [--seeds N] [--no-breathing] [--verbose]
+// usage: noise_colour_rates [--snr 1] [--seeds N] [--no-breathing] [--colour K] [--verbose]
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -93,6 +93,7 @@ int main(int argc, char** argv) {
   double snr = 1;
   int seeds = 20;
   bool breathing = true, verbose = false;
+  int only = -1;  // --colour K: that colour alone (0…6, in the table's order)
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--snr" && i + 1 < argc) {
@@ -103,15 +104,18 @@ int main(int argc, char** argv) {
       breathing = false;
     } else if (a == "--verbose") {
       verbose = true;
+    } else if (a == "--colour" && i + 1 < argc) {
+      only = std::atoi(argv[++i]);
     } else {
       std::fprintf(stderr,
                    "usage: noise_colour_rates [--snr 1] [--seeds N] [--no-breathing] "
-                   "[--verbose]\n");
+                   "[--colour K] [--verbose]\n");
       return a == "--help" ? 0 : 2;
     }
   }
-  if (!(snr > 0) || seeds < 1) {
-    std::fprintf(stderr, "noise_colour_rates: --snr must be > 0 and --seeds ≥ 1\n");
+  if (!(snr > 0) || seeds < 1 || only >= kNumColours) {
+    std::fprintf(stderr, "noise_colour_rates: --snr must be > 0, --seeds ≥ 1 and --colour < %d\n",
+                 kNumColours);
     return 2;
   }
   const double vt = 10;
@@ -121,6 +125,7 @@ int main(int argc, char** argv) {
   std::printf("| noise | right (±1 /min) | wrong | null | plain periodogram right |\n");
   std::printf("|---|---|---|---|---|\n");
   for (int colour = 0; colour < kNumColours; ++colour) {
+    if (only >= 0 && colour != only) continue;
     int right = 0, wrong = 0, none = 0, plain = 0;
     for (double rr : {10.0, 15.0})
       for (int s = 0; s < seeds; ++s) {
@@ -142,14 +147,14 @@ int main(int argc, char** argv) {
         plain += breathing && std::abs(bench::plain_periodogram_bpm(curve) - truth) <= 1;
         if (verbose && !ok) {
           const RateEstimate& e = r.spectral;
-          std::fprintf(stderr,
-                       "%s seed %llu truth %.2f: rr %s (%s), quality %.2f, detection SNR %.1f; "
-                       "spectral %s (peak %.1f, fa %.2g, coloured %.2g, robust %d)\n",
-                       kColours[colour], static_cast<unsigned long long>(seed), truth,
-                       r.rr_bpm ? std::to_string(*r.rr_bpm).c_str() : "null", r.rr_source.c_str(),
-                       r.quality, r.detection_snr,
-                       e.rate_bpm ? std::to_string(*e.rate_bpm).c_str() : "null", e.peak_bpm,
-                       e.false_alarm, e.coloured_false_alarm, e.robust ? 1 : 0);
+          std::fprintf(
+              stderr,
+              "%s seed %llu truth %.2f: rr %s (%s), quality %.2f, detection SNR %.1f; "
+              "spectral %s (peak %.1f, fa %.2g, coloured %.2g, robust %d), noise rho %.2f\n",
+              kColours[colour], static_cast<unsigned long long>(seed), truth,
+              r.rr_bpm ? std::to_string(*r.rr_bpm).c_str() : "null", r.rr_source.c_str(), r.quality,
+              r.detection_snr, e.rate_bpm ? std::to_string(*e.rate_bpm).c_str() : "null",
+              e.peak_bpm, e.false_alarm, e.coloured_false_alarm, e.robust ? 1 : 0, e.noise.rho);
         }
       }
     std::printf("| %s | %d | %d | %d | %s |\n", kColours[colour], right, wrong, none,

@@ -196,7 +196,9 @@ BreathSummary analyse_breaths(const std::vector<VolumeSample>& curve, const Brea
 
   // The typical rate first: it sets how much detection smooths.
   r.spectral = estimate_rate(curve, o.rate);
-  const detail::Detection det = detail::detect_extrema(u, r.noise_ml, r.spectral, o);
+  // The noise as the spectrum measured it (correlated where the residuals
+  // show it); its σ is r.noise_ml.
+  const detail::Detection det = detail::detect_extrema(u, r.spectral.noise, r.spectral, o);
   // The fit windows follow a lightly smoothed copy (smooth_s), whatever the
   // detection smoothed, so that heavy detection smoothing (low SNR) or its
   // band-pass does not shape them.

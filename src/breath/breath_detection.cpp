@@ -57,14 +57,16 @@ double response(const Filter& F, double f, double dt) {
   return b * b * (F.m > 0 ? 1 - box_response(F.m, f, dt) : 1.0);
 }
 
-// The factor by which the filter scales white noise's σ: the rms of its
-// response over frequency.
-double noise_gain(const Filter& F, double dt) {
+// The factor by which the filter scales the noise's σ (its white σ
+// measured between neighbours): the rms of its response over frequency,
+// weighted by the noise's spectrum.
+double noise_gain(const Filter& F, double dt, const SampleNoise& noise) {
   const int K = 2048;
   double sum = 0;
   for (int k = 0; k < K; ++k) {
-    const double r = response(F, (k + 0.5) / K * 0.5 / dt, dt);
-    sum += r * r;
+    const double x = (k + 0.5) / K;  // of the Nyquist rate
+    const double r = response(F, x * 0.5 / dt, dt);
+    sum += r * r * noise.relative_density(M_PI * x);
   }
   return std::sqrt(sum / K);
 }
@@ -74,7 +76,9 @@ double noise_gain(const Filter& F, double dt) {
 // least that lifts the breath (its spectral amplitude) to detection_snr × the
 // filtered noise, or, where none does, the one that lifts it most, within
 // max_smooth_cycles of the period.
-Filter detection_filter(double dt, double noise, const RateEstimate& rate, const BreathOptions& o) {
+Filter detection_filter(double dt, const SampleNoise& sample, const RateEstimate& rate,
+                        const BreathOptions& o) {
+  const double noise = sample.sigma;
   Filter F;
   F.h = std::max(1, static_cast<int>(std::lround(0.5 * o.smooth_s / dt)));
   if (!rate.rate_bpm) return F;
@@ -86,7 +90,7 @@ Filter detection_filter(double dt, double noise, const RateEstimate& rate, const
   Filter best = F;
   double best_snr = -1;
   for (Filter c = F; c.h <= h_max; ++c.h) {
-    const double snr = rate.amplitude * response(c, f0, dt) / (noise * noise_gain(c, dt));
+    const double snr = rate.amplitude * response(c, f0, dt) / (noise * noise_gain(c, dt, sample));
     if (snr > best_snr) best = c, best_snr = snr;
     if (snr >= o.detection_snr) break;
   }
@@ -162,17 +166,18 @@ double kernel_norm(int h) {
   return std::sqrt(w2);
 }
 
-Detection detect_extrema(const Uniform& u, double noise, const RateEstimate& rate,
+Detection detect_extrema(const Uniform& u, const SampleNoise& noise, const RateEstimate& rate,
                          const BreathOptions& o) {
   Detection d;
   const Filter F = detection_filter(u.dt, noise, rate, o);
   d.h = F.h;
   d.band_pass = F.m > 0;
   d.s = smooth(u.v, F.h);
-  d.sigma = noise * kernel_norm(F.h);
+  // White noise through the smoothing alone: its kernel's norm, exactly.
+  d.sigma = noise.sigma * (noise.rho > 0 ? noise_gain(F, u.dt, noise) : kernel_norm(F.h));
   if (F.m > 0) {
     d.s = minus_moving_mean(d.s, F.m / 2);  // m = 2h + 1
-    d.sigma = noise * noise_gain(F, u.dt);
+    d.sigma = noise.sigma * noise_gain(F, u.dt, noise);
   }
   const std::vector<double>& s = d.s;
 

@@ -7,17 +7,19 @@
 namespace breathcam::detail {
 
 double NoiseBackground::operator()(double f) const {
-  return white + (c > 0 ? c * std::pow(std::max(f, 1e-12) / f_ref, -alpha) : 0.0);
+  return white * (shape ? shape(f) : 1.0) +
+         (c > 0 ? c * std::pow(std::max(f, 1e-12) / f_ref, -alpha) : 0.0);
 }
 
 namespace {
 
-// The Whittle fit at one alpha over the bins kept: white and c by
-// iteratively reweighted least squares (the likelihood's stationarity
-// conditions Σ (P − S) / S² · [1, g] = 0 are weighted normal equations), both
+// The Whittle fit at one alpha over the bins kept, S = w h + c g: w and c
+// by iteratively reweighted least squares (the likelihood's stationarity
+// conditions Σ (P − S) / S² · [h, g] = 0 are weighted normal equations), both
 // kept ≥ 0. Returns the negative log-likelihood Σ log S + P / S.
 double fit_at_alpha(const std::vector<double>& power, const std::vector<int>& bins,
-                    const std::vector<double>& g, NoiseBackground& b) {
+                    const std::vector<double>& h, const std::vector<double>& g,
+                    NoiseBackground& b) {
   double mean = 0;
   for (int k : bins) mean += power[k];
   mean /= bins.size();
@@ -25,8 +27,9 @@ double fit_at_alpha(const std::vector<double>& power, const std::vector<int>& bi
   for (int iter = 0; iter < 30; ++iter) {
     double s11 = 0, s12 = 0, s22 = 0, r1 = 0, r2 = 0;
     for (size_t j = 0; j < bins.size(); ++j) {
-      const double s = std::max(w + c * g[j], 1e-300), q = 1 / (s * s), p = power[bins[j]];
-      s11 += q, s12 += q * g[j], s22 += q * g[j] * g[j], r1 += q * p, r2 += q * g[j] * p;
+      const double s = std::max(w * h[j] + c * g[j], 1e-300), q = 1 / (s * s), p = power[bins[j]];
+      s11 += q * h[j] * h[j], s12 += q * h[j] * g[j], s22 += q * g[j] * g[j];
+      r1 += q * h[j] * p, r2 += q * g[j] * p;
     }
     const double det = s11 * s22 - s12 * s12;
     double nw = det > 0 ? (r1 * s22 - r2 * s12) / det : r1 / s11;
@@ -40,7 +43,7 @@ double fit_at_alpha(const std::vector<double>& power, const std::vector<int>& bi
   b.white = w, b.c = c;
   double nll = 0;
   for (size_t j = 0; j < bins.size(); ++j) {
-    const double s = std::max(w + c * g[j], 1e-300);
+    const double s = std::max(w * h[j] + c * g[j], 1e-300);
     nll += std::log(s) + power[bins[j]] / s;
   }
   return nll;
@@ -49,8 +52,10 @@ double fit_at_alpha(const std::vector<double>& power, const std::vector<int>& bi
 }  // namespace
 
 NoiseBackground fit_noise_background(const std::vector<double>& power, double df, int k0, int k1,
-                                     const NoiseBackgroundOptions& o) {
+                                     const NoiseBackgroundOptions& o,
+                                     std::function<double(double)> shape) {
   NoiseBackground best;
+  best.shape = std::move(shape);
   k0 = std::max(k0, 1);
   k1 = std::min(k1, static_cast<int>(power.size()) - 1);
   if (k1 < k0) return best;
@@ -78,12 +83,14 @@ NoiseBackground fit_noise_background(const std::vector<double>& power, double df
     if (bins.size() < 8) break;
     double best_nll = std::numeric_limits<double>::infinity();
     NoiseBackground fit = best;
-    std::vector<double> g(bins.size());
+    std::vector<double> g(bins.size()), h(bins.size(), 1.0);
+    if (best.shape)
+      for (size_t j = 0; j < bins.size(); ++j) h[j] = best.shape(bins[j] * df);
     for (double alpha = 0; alpha <= o.max_alpha + 1e-9; alpha += 0.1) {
       for (size_t j = 0; j < bins.size(); ++j) g[j] = std::pow(bins[j] * df / best.f_ref, -alpha);
       NoiseBackground b = best;
       b.alpha = alpha;
-      const double nll = fit_at_alpha(power, bins, g, b);
+      const double nll = fit_at_alpha(power, bins, h, g, b);
       if (nll < best_nll) best_nll = nll, fit = b;
     }
     fit.bins_used = static_cast<int>(bins.size());

@@ -20,6 +20,7 @@ using detail::fmt;
 
 RateEstimate estimate_rate(const std::vector<VolumeSample>& curve, const RateOptions& o) {
   RateEstimate r;
+  r.noise.sigma = sample_noise_sigma(curve);  // white until the spectrum says more
   if (curve.size() < 8) {
     r.note = "too few samples for a spectrum";
     return r;
@@ -98,31 +99,80 @@ RateEstimate estimate_rate(const std::vector<VolumeSample>& curve, const RateOpt
     wsum += w;
     w2sum += w * w;
   }
-  // The power white noise of the curve's σ has in every bin (at least a
-  // trace, so that a noise-free curve still divides).
-  const double sigma = sample_noise_sigma(curve);
-  const double white = std::max(sigma * sigma * w2sum, 1e-24);
   Eigen::FFT<double> fft;
   std::vector<std::complex<double>> X;
   fft.fwd(X, in);
   const double df = 1 / (nfft * u.dt);
   const int k_lo = static_cast<int>(std::ceil(f_lo / df)), k_hi = static_cast<int>(f_hi / df);
   auto power = [&](int k) { return std::norm(X[k]); };
-
+  auto local_max = [&](int k) { return power(k) >= power(k - 1) && power(k) >= power(k + 1); };
+  // The highest peak of all: the oscillation that would enter the noise's
+  // residuals if coarsely sampled, and the one described when there is no rhythm.
+  int kp = -1;
+  for (int k = k_lo + 1; k < k_hi; ++k)
+    if (local_max(k) && (kp < 0 || power(k) > power(kp))) kp = k;
   // The power noise of any colour has around bin k: the median over a ring
-  // of frequencies, k/3…k/1.5 and 1.5k…3k, that leaves out the peak's own
-  // spread (a breath rate wanders by tens of percent) but follows the
-  // background's slope; as the mean of an exponential variable (median / ln 2).
-  auto noise_power = [&](int k) {
+  // of frequencies, k/3…k/1.5 and 1.5k…3k within bins [lo, hi], that leaves
+  // out the peak's own spread (a breath rate wanders by tens of percent) but
+  // follows the background's slope; as the mean of an exponential variable
+  // (median / ln 2).
+  auto ring_power = [&](int k, int lo, int hi) {
     std::vector<double> p;
-    for (int j = std::max(k_lo, k / 3); j <= std::min(k_hi, static_cast<int>(k / 1.5)); ++j)
+    for (int j = std::max(lo, k / 3); j <= std::min(hi, static_cast<int>(k / 1.5)); ++j)
       p.push_back(power(j));
-    for (int j = std::max(k_lo, static_cast<int>(k * 1.5)); j <= std::min(k_hi, 3 * k); ++j)
+    for (int j = std::max(lo, static_cast<int>(k * 1.5)); j <= std::min(hi, 3 * k); ++j)
       p.push_back(power(j));
     if (p.size() < 16)  // a ring cut away by the band's ends: the whole neighbourhood
-      for (int j = std::max(k_lo, k / 2); j <= std::min(k_hi, 2 * k); ++j) p.push_back(power(j));
-    return detail::median(p) / std::log(2.0);
+      for (int j = std::max(lo, k / 2); j <= std::min(hi, 2 * k); ++j) p.push_back(power(j));
+    return p.empty() ? 0.0 : detail::median(p) / std::log(2.0);
   };
+  // The breath's lines: the power above the noise's own (first measured
+  // without them, so white or correlated) within ±25 % of the highest peak
+  // and of its 2nd and 3rd harmonics (the spread of a rate that wanders),
+  // each as one line at its power's centroid, of that variance (Parseval: a
+  // one-sided bin holds 2 |X|² / (nfft Σw²)). Summed over the window, the
+  // noise's own ordinates add nothing on average, and only an excess beyond
+  // 3 SD of their sum (exponential, each independent one's SD its mean) is
+  // a line: on correlated noise alone the highest peak is the noise's.
+  std::vector<SpectralLine> lines;
+  const double per_resolution = static_cast<double>(nfft) / n;  // padded bins per 1 / span
+  if (kp > 0) {
+    const SampleNoise first = sample_noise(curve);
+    const int top = static_cast<int>(X.size()) / 2 - 1;
+    std::vector<char> taken(X.size() / 2, 0);
+    for (int h = 1; h <= 3 && h * kp < top; ++h) {
+      double excess = 0, positive = 0, fsum = 0, floor_sum = 0;
+      int bins = 0;
+      for (int k = std::max(1, static_cast<int>(h * kp / 1.25));
+           k <= std::min(top, static_cast<int>(h * kp * 1.25)); ++k) {
+        if (taken[k]) continue;
+        taken[k] = 1;
+        ++bins;
+        const double floor =
+            first.sigma * first.sigma * w2sum * first.relative_density(2 * M_PI * k * df * u.dt);
+        floor_sum += floor;
+        excess += power(k) - floor;
+        positive += std::max(0.0, power(k) - floor);
+        fsum += std::max(0.0, power(k) - floor) * k * df;
+      }
+      const double noise_sd =
+          bins > 0 ? floor_sum / bins * per_resolution * std::sqrt(bins / per_resolution) : 0;
+      if (excess < 3 * noise_sd) excess = 0;
+      if (h == 1 || (excess > 0 && positive > 0))  // the fundamental first, always
+        lines.push_back(
+            {positive > 0 ? fsum / positive : kp * df, std::max(0.0, 2 * excess / (nfft * w2sum))});
+    }
+  }
+  // The power the curve's sample-to-sample noise has at bin k: white of σ,
+  // or correlated (AR(1)), more at low rates (at least a trace, so that a
+  // noise-free curve still divides).
+  r.noise = sample_noise(curve, lines);
+  const double sigma = r.noise.sigma;
+  const double white = std::max(sigma * sigma * w2sum, 1e-24);
+  auto sensor_floor = [&](int k) {
+    return std::max(white * r.noise.relative_density(2 * M_PI * k * df * u.dt), 1e-24);
+  };
+  auto noise_power = [&](int k) { return ring_power(k, k_lo, k_hi); };
   // The power noise has at bin k as white plus a power law (posture drift,
   // sway), fitted to the whole periodogram with its peaks trimmed out
   // (detail/noise_background.h): its ordinates over it are exponential
@@ -130,21 +180,26 @@ RateEstimate estimate_rate(const std::vector<VolumeSample>& curve, const RateOpt
   // rhythm must stand out of the drift, not only of the white floor.
   std::vector<double> pw(nfft / 2 + 1);
   for (size_t k = 0; k < pw.size(); ++k) pw[k] = std::norm(X[k]);
-  const double per_resolution = static_cast<double>(nfft) / n;  // padded bins per 1 / span
   detail::NoiseBackgroundOptions bo;
   bo.trim_halfwidth = static_cast<int>(std::ceil(2 * per_resolution));
+  // The white part has the sensor noise's shape: a correlated noise's
+  // excess at low rates is the sensor's, not drift.
+  std::function<double(double)> shape;
+  if (r.noise.rho > 0)
+    shape = [noise = r.noise, dt = u.dt](double f) {
+      return noise.relative_density(2 * M_PI * f * dt);
+    };
   const detail::NoiseBackground background = detail::fit_noise_background(
-      pw, df, std::max(static_cast<int>(std::ceil(2 * per_resolution)), k_lo / 2), k_hi, bo);
+      pw, df, std::max(static_cast<int>(std::ceil(2 * per_resolution)), k_lo / 2), k_hi, bo, shape);
   r.background_alpha = background.alpha;
   r.background_white = background.white / std::max(white, 1e-300);
-  auto coloured = [&](int k) { return std::max({background(k * df), white, 1e-24}); };
+  auto coloured = [&](int k) { return std::max({background(k * df), sensor_floor(k), 1e-24}); };
   const double independent = (f_hi - f_lo) * span;  // independent frequencies searched
   // Over all independent rates, for a statistic whose tail at z is e^−z · tail.
   auto false_alarm_1 = [&](double z, double tail) {
     return -std::expm1(independent * std::log1p(-std::min(1.0, std::exp(-z) * tail)));
   };
-  const auto white_floor = [&](int) { return white; };
-  auto local_max = [&](int k) { return power(k) >= power(k - 1) && power(k) >= power(k + 1); };
+  const auto white_floor = sensor_floor;
   // The chance that noise alone gives a peak at some rate as strong as the
   // one at bin k, its power over `floor` (per bin) summed over its first K
   // harmonics (K = 1…3, the most significant; a non-sinusoidal breath puts
@@ -165,7 +220,8 @@ RateEstimate estimate_rate(const std::vector<VolumeSample>& curve, const RateOpt
     }
     return best;
   };
-  // A rhythm: a local maximum significant against the curve's white noise
+  // A rhythm: a local maximum significant against the curve's own
+  // sample-to-sample noise (white, or correlated where it is)
   // that stands out of the power around it (min_peak_contrast). A large
   // transient (the patient moving) puts much power into the band, but smoothly.
   // (Not also against the fitted background: docs/breath.md, "Posture drift
@@ -181,16 +237,12 @@ RateEstimate estimate_rate(const std::vector<VolumeSample>& curve, const RateOpt
       if (local_max(k) && (best < 0 || power(k) > power(best)) && is_rhythm(k)) best = k;
     return best;
   };
-  // The highest peak of all, described when there is no rhythm.
-  int kp = -1;
-  for (int k = k_lo + 1; k < k_hi; ++k)
-    if (local_max(k) && (kp < 0 || power(k) > power(kp))) kp = k;
   if (kp < 0) {
     r.note = "no spectral peak in the breathing band";
     return r;
   }
   r.peak_bpm = 60 * kp * df;
-  r.significance = power(kp) / white;
+  r.significance = power(kp) / sensor_floor(kp);
   r.false_alarm = harmonic_false_alarm(kp, white_floor);
   r.contrast = power(kp) / noise_power(kp);
   r.coloured_false_alarm = harmonic_false_alarm(kp, coloured);
@@ -269,7 +321,7 @@ RateEstimate estimate_rate(const std::vector<VolumeSample>& curve, const RateOpt
     swf += w * k;
   }
   r.rate_bpm = 60 * (sw > 0 ? swf / sw : kp) * df;
-  r.significance = power(kp) / white;
+  r.significance = power(kp) / sensor_floor(kp);
   r.false_alarm = harmonic_false_alarm(kp, white_floor);
   r.contrast = power(kp) / noise_power(kp);
   r.coloured_false_alarm = harmonic_false_alarm(kp, coloured);

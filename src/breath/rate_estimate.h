@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "breath/sample_noise.h"
 #include "io/types.h"
 
 namespace breathcam {
@@ -49,11 +50,18 @@ struct RateEstimate {
   std::optional<double> rate_bpm;  ///< null: no significant periodicity in the band
   double peak_bpm = 0;             ///< the dominant peak, significant or not
   double amplitude = 0;            ///< peak-to-peak of the rate's sinusoid, the curve's unit
-  /// The peak's power ÷ the power white noise of the curve's per-sample σ
-  /// (sample_noise_sigma) would have there.
+  /// The curve's sample-to-sample noise (sample_noise; the breath's lines:
+  /// the power that stands above the power around it within ±25 % of the
+  /// dominant peak and its 2nd and 3rd harmonics): white, or correlated from
+  /// sample to sample. Its spectrum is the floor every peak is judged against
+  /// first, and the detection's noise. Without a spectrum (a curve too
+  /// short), white.
+  SampleNoise noise;
+  /// The peak's power ÷ the power that noise (σ and ρ) would have there.
   double significance = 0;
   double false_alarm = 1;  ///< chance of a peak this high from that noise alone, in the band
-  /// The same chance against the fitted noise background (white + power law)
+  /// The same chance against the fitted noise background (the sensor noise's
+  /// shape + power law)
   /// instead of the white floor: drift and sway as noise too.
   double coloured_false_alarm = 1;
   double contrast = 0;  ///< the peak's power ÷ the median power within ±60 % of its rate
@@ -79,11 +87,12 @@ struct RateEstimate {
 /// least two periods of min_bpm long (30 s by default; shorter: no rate). The
 /// periodogram (linear trend and a 30 s moving mean removed, Hann window) is
 /// searched over the band up to 0.4 × the sampling rate. Its highest peak is
-/// the rate when it is significant against the curve's own white noise and
+/// the rate when it is significant against the curve's own sample-to-sample
+/// noise (`noise`: white, or correlated where the residuals show it) and
 /// stands out of the power around it (min_peak_contrast); a breath whose rate
 /// wanders spreads its power, so the neighbourhood alone would not do.
 /// Sub-harmonics and rival rhythms are judged against a noise background
-/// fitted to the whole periodogram (white + power law, Whittle's likelihood,
+/// fitted to the whole periodogram (that noise's shape + power law, Whittle's likelihood,
 /// peaks trimmed: detail/noise_background.h), so that posture drift at the
 /// band's low end is not taken for a rhythm.
 RateEstimate estimate_rate(const std::vector<VolumeSample>& curve, const RateOptions& options = {});

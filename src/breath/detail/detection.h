@@ -5,6 +5,7 @@
 
 #include "breath/breath_analysis.h"
 #include "breath/detail/uniform.h"
+#include "breath/sample_noise.h"
 
 namespace breathcam::detail {
 
@@ -31,10 +32,11 @@ struct Detection {
   std::vector<Extremum> extrema;  ///< alternating, from a trough; on s
 };
 
-/// Troughs and peaks of the breaths in u (noise: σ per sample; rate: the
-/// whole curve's spectral rate, which sets the smoothing and the minimum
-/// breath separation when known).
-Detection detect_extrema(const Uniform& u, double noise, const RateEstimate& rate,
+/// Troughs and peaks of the breaths in u (noise: the per-sample noise, white
+/// or correlated, which sets the filtered noise's σ; rate: the whole curve's
+/// spectral rate, which sets the smoothing and the minimum breath separation
+/// when known).
+Detection detect_extrema(const Uniform& u, const SampleNoise& noise, const RateEstimate& rate,
                          const BreathOptions& o);
 
 }  // namespace breathcam::detail

@@ -1,14 +1,18 @@
 #pragma once
-// Internal to breath: the noise background of a periodogram, white plus a
-// power law, fitted by Whittle's likelihood with the peaks trimmed out.
+// Internal to breath: the noise background of a periodogram, the sensor's
+// noise (white, or of a measured shape) plus a power law, fitted by
+// Whittle's likelihood with the peaks trimmed out.
+#include <functional>
 #include <vector>
 
 namespace breathcam::detail {
 
-/// S(f) = white + c · (f / f_ref)^−alpha, in the periodogram's power units.
+/// S(f) = white · shape(f) + c · (f / f_ref)^−alpha, in the periodogram's
+/// power units; shape 1 (white) unless given.
 struct NoiseBackground {
   double white = 0, c = 0, alpha = 0, f_ref = 1;
-  int bins_used = 0;  ///< bins left in the fit after the trimming
+  std::function<double(double)> shape;  ///< the sensor noise's spectral shape; empty: 1
+  int bins_used = 0;                    ///< bins left in the fit after the trimming
   double operator()(double f) const;
 };
 
@@ -26,8 +30,11 @@ struct NoiseBackgroundOptions {
 /// [k0, k1]. Under Gaussian noise of any smooth spectrum of this form,
 /// power[k] / S(k·df) is exponential with mean 1 (Whittle). The fit is the
 /// maximum of that likelihood over alpha (a 0.1 grid) and white, c ≥ 0
-/// (iteratively reweighted least squares at each alpha).
+/// (iteratively reweighted least squares at each alpha). shape: the sensor
+/// noise's spectral shape (frequency → relative density, the white part's
+/// form: a correlated noise is not white); empty: white.
 NoiseBackground fit_noise_background(const std::vector<double>& power, double df, int k0, int k1,
-                                     const NoiseBackgroundOptions& options = {});
+                                     const NoiseBackgroundOptions& options = {},
+                                     std::function<double(double)> shape = {});
 
 }  // namespace breathcam::detail

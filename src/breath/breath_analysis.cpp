@@ -192,10 +192,10 @@ BreathSummary analyse_breaths(const std::vector<VolumeSample>& curve, const Brea
                   std::to_string(curve[k].t_s) + " s");
   const Uniform u = resample(curve);
 
-  r.noise_ml = sample_noise_sigma(curve);
-
-  // The typical rate first: it sets how much detection smooths.
+  // The typical rate first: it sets how much detection smooths. It measures
+  // the noise too (sample_noise_sigma's σ, and its correlation).
   r.spectral = estimate_rate(curve, o.rate);
+  r.noise_ml = r.spectral.noise.sigma;
   // The noise as the spectrum measured it (correlated where the residuals
   // show it); its σ is r.noise_ml.
   const detail::Detection det = detail::detect_extrema(u, r.spectral.noise, r.spectral, o);

@@ -112,19 +112,26 @@ RateEstimate estimate_rate(const std::vector<VolumeSample>& curve, const RateOpt
   for (int k = k_lo + 1; k < k_hi; ++k)
     if (local_max(k) && (kp < 0 || power(k) > power(kp))) kp = k;
   // The power noise of any colour has around bin k: the median over a ring
-  // of frequencies, k/3…k/1.5 and 1.5k…3k within bins [lo, hi], that leaves
-  // out the peak's own spread (a breath rate wanders by tens of percent) but
-  // follows the background's slope; as the mean of an exponential variable
-  // (median / ln 2).
-  auto ring_power = [&](int k, int lo, int hi) {
+  // of frequencies, k/3…k/1.5 and 1.5k…3k, that leaves out the peak's own
+  // spread (a breath rate wanders by tens of percent) but follows the
+  // background's slope; as the mean of an exponential variable (median / ln 2).
+  auto noise_power = [&](int k) {
     std::vector<double> p;
-    for (int j = std::max(lo, k / 3); j <= std::min(hi, static_cast<int>(k / 1.5)); ++j)
+    for (int j = std::max(k_lo, k / 3); j <= std::min(k_hi, static_cast<int>(k / 1.5)); ++j)
       p.push_back(power(j));
-    for (int j = std::max(lo, static_cast<int>(k * 1.5)); j <= std::min(hi, 3 * k); ++j)
+    for (int j = std::max(k_lo, static_cast<int>(k * 1.5)); j <= std::min(k_hi, 3 * k); ++j)
       p.push_back(power(j));
     if (p.size() < 16)  // a ring cut away by the band's ends: the whole neighbourhood
-      for (int j = std::max(lo, k / 2); j <= std::min(hi, 2 * k); ++j) p.push_back(power(j));
-    return p.empty() ? 0.0 : detail::median(p) / std::log(2.0);
+      for (int j = std::max(k_lo, k / 2); j <= std::min(k_hi, 2 * k); ++j) p.push_back(power(j));
+    return detail::median(p) / std::log(2.0);
+  };
+  // The power a sample-to-sample noise has at bin k: white of its σ, or
+  // correlated (AR(1)), more at low rates (at least a trace, so that a
+  // noise-free curve still divides).
+  auto floor_of = [&](const SampleNoise& noise, int k) {
+    return std::max(
+        noise.sigma * noise.sigma * w2sum * noise.relative_density(2 * M_PI * k * df * u.dt),
+        1e-24);
   };
   // The breath's lines: the power above the noise's own (first measured
   // without them, so white or correlated) within ±25 % of the highest peak
@@ -148,8 +155,7 @@ RateEstimate estimate_rate(const std::vector<VolumeSample>& curve, const RateOpt
         if (taken[k]) continue;
         taken[k] = 1;
         ++bins;
-        const double floor =
-            first.sigma * first.sigma * w2sum * first.relative_density(2 * M_PI * k * df * u.dt);
+        const double floor = floor_of(first, k);
         floor_sum += floor;
         excess += power(k) - floor;
         positive += std::max(0.0, power(k) - floor);
@@ -163,16 +169,10 @@ RateEstimate estimate_rate(const std::vector<VolumeSample>& curve, const RateOpt
             {positive > 0 ? fsum / positive : kp * df, std::max(0.0, 2 * excess / (nfft * w2sum))});
     }
   }
-  // The power the curve's sample-to-sample noise has at bin k: white of σ,
-  // or correlated (AR(1)), more at low rates (at least a trace, so that a
-  // noise-free curve still divides).
+  // The curve's sample-to-sample noise, its breath taken out, and its power at bin k.
   r.noise = sample_noise(curve, lines);
-  const double sigma = r.noise.sigma;
-  const double white = std::max(sigma * sigma * w2sum, 1e-24);
-  auto sensor_floor = [&](int k) {
-    return std::max(white * r.noise.relative_density(2 * M_PI * k * df * u.dt), 1e-24);
-  };
-  auto noise_power = [&](int k) { return ring_power(k, k_lo, k_hi); };
+  const double white = std::max(r.noise.sigma * r.noise.sigma * w2sum, 1e-24);
+  auto sensor_floor = [&](int k) { return floor_of(r.noise, k); };
   // The power noise has at bin k as white plus a power law (posture drift,
   // sway), fitted to the whole periodogram with its peaks trimmed out
   // (detail/noise_background.h): its ordinates over it are exponential
@@ -199,7 +199,6 @@ RateEstimate estimate_rate(const std::vector<VolumeSample>& curve, const RateOpt
   auto false_alarm_1 = [&](double z, double tail) {
     return -std::expm1(independent * std::log1p(-std::min(1.0, std::exp(-z) * tail)));
   };
-  const auto white_floor = sensor_floor;
   // The chance that noise alone gives a peak at some rate as strong as the
   // one at bin k, its power over `floor` (per bin) summed over its first K
   // harmonics (K = 1…3, the most significant; a non-sinusoidal breath puts
@@ -227,7 +226,7 @@ RateEstimate estimate_rate(const std::vector<VolumeSample>& curve, const RateOpt
   // (Not also against the fitted background: docs/breath.md, "Posture drift
   // alone", tried and not kept.)
   auto is_rhythm = [&](int k) {
-    return harmonic_false_alarm(k, white_floor) <= o.max_false_alarm &&
+    return harmonic_false_alarm(k, sensor_floor) <= o.max_false_alarm &&
            power(k) >= o.min_peak_contrast * noise_power(k);
   };
   // The strongest rhythm within bins [a, b], or −1.
@@ -243,7 +242,7 @@ RateEstimate estimate_rate(const std::vector<VolumeSample>& curve, const RateOpt
   }
   r.peak_bpm = 60 * kp * df;
   r.significance = power(kp) / sensor_floor(kp);
-  r.false_alarm = harmonic_false_alarm(kp, white_floor);
+  r.false_alarm = harmonic_false_alarm(kp, sensor_floor);
   r.contrast = power(kp) / noise_power(kp);
   r.coloured_false_alarm = harmonic_false_alarm(kp, coloured);
   const int kr = strongest_rhythm(k_lo, k_hi);
@@ -322,7 +321,7 @@ RateEstimate estimate_rate(const std::vector<VolumeSample>& curve, const RateOpt
   }
   r.rate_bpm = 60 * (sw > 0 ? swf / sw : kp) * df;
   r.significance = power(kp) / sensor_floor(kp);
-  r.false_alarm = harmonic_false_alarm(kp, white_floor);
+  r.false_alarm = harmonic_false_alarm(kp, sensor_floor);
   r.contrast = power(kp) / noise_power(kp);
   r.coloured_false_alarm = harmonic_false_alarm(kp, coloured);
   r.robust = r.false_alarm <= o.max_false_alarm_alone &&

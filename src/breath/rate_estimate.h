@@ -51,11 +51,11 @@ struct RateEstimate {
   double peak_bpm = 0;             ///< the dominant peak, significant or not
   double amplitude = 0;            ///< peak-to-peak of the rate's sinusoid, the curve's unit
   /// The curve's sample-to-sample noise (sample_noise; the breath's lines:
-  /// the power that stands above the power around it within ±25 % of the
-  /// dominant peak and its 2nd and 3rd harmonics): white, or correlated from
-  /// sample to sample. Its spectrum is the floor every peak is judged against
-  /// first, and the detection's noise. Without a spectrum (a curve too
-  /// short), white.
+  /// the power above that noise's own spectrum, first measured without them,
+  /// within ±25 % of the dominant peak and its 2nd and 3rd harmonics):
+  /// white, or correlated from sample to sample. Its spectrum is the floor
+  /// every peak is judged against first, and the detection's noise. Its σ is
+  /// sample_noise_sigma's; without a spectrum (a curve too short), white.
   SampleNoise noise;
   /// The peak's power ÷ the power that noise (σ and ρ) would have there.
   double significance = 0;

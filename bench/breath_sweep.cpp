@@ -7,7 +7,7 @@
 //
 //   ./build/bench/breath_sweep [--seeds N] [--duration S] [--no-drift] [--no-motion]
 //       [--no-breath-fit] [--timestamp-jitter-ms J] [--threads N] [--markdown]
-//       [--csv FILE] [--check] [--verbose] [--dump DIR]
+//       [--csv FILE] [--check] [--verbose] [--dump DIR] [--pattern I] [--fps F] [--snr S]
 //
 // SNR is per sample: the mean true Vt over the run's complete breaths ÷ the
 // noise σ. See print_definitions() for exactly what is counted.
@@ -61,6 +61,10 @@ struct Options {
   bool verbose = false;  // list every run's missed and false breaths
   std::string dump;      // write every run's curve here (volume.csv form), for `breathcam analyse`
   bool breath_fit = true;  // --no-breath-fit: the local extremum fits only
+  // Only these cells (negative: all): a pattern's index in patterns(), a
+  // frame rate, an SNR. Seeds and draws are those of the whole sweep.
+  int pattern = -1;
+  double fps = -1, snr = -1;
 };
 
 void usage() {
@@ -68,6 +72,7 @@ void usage() {
                "usage: breath_sweep [--seeds N] [--duration S] [--no-drift] [--no-motion]\n"
                "                    [--no-breath-fit] [--timestamp-jitter-ms J] [--threads N]\n"
                "                    [--markdown] [--csv FILE] [--check] [--verbose] [--dump DIR]\n"
+               "                    [--pattern I] [--fps F] [--snr S]\n"
                "The markdown table goes to stdout with --markdown, or when no --csv is given.\n");
 }
 
@@ -100,6 +105,12 @@ bool parse_args(int argc, char** argv, Options& o) {
       o.threads = std::atoi(argv[++i]);
     } else if (a == "--csv" && has_value) {
       o.csv = argv[++i];
+    } else if (a == "--pattern" && has_value) {
+      o.pattern = std::atoi(argv[++i]);
+    } else if (a == "--fps" && has_value) {
+      o.fps = std::atof(argv[++i]);
+    } else if (a == "--snr" && has_value) {
+      o.snr = std::atof(argv[++i]);
     } else {
       return false;
     }
@@ -645,7 +656,14 @@ int main(int argc, char** argv) {
   std::vector<Cell> cells;
   for (size_t p = 0; p < pats.size(); ++p)
     for (double fps : kFps)
-      for (double snr : kSnr) cells.push_back({p, fps, snr});
+      for (double snr : kSnr)
+        if ((o.pattern < 0 || static_cast<size_t>(o.pattern) == p) && (o.fps < 0 || o.fps == fps) &&
+            (o.snr < 0 || o.snr == snr))
+          cells.push_back({p, fps, snr});
+  if (cells.empty()) {
+    std::fprintf(stderr, "breath_sweep: no cell matches --pattern, --fps and --snr\n");
+    return 2;
+  }
 
   const auto t0 = std::chrono::steady_clock::now();
   const std::vector<std::vector<RunResult>> runs = run_all(o, pats, cells);

@@ -97,7 +97,7 @@ breathcam_test(surface_tests
 breathcam_test(breath_tests
   SOURCES breath/breath_analysis_test.cpp breath/breath_fit_test.cpp breath/breath_monitor_test.cpp
           breath/chest_depth_analysis_test.cpp breath/noise_background_test.cpp
-          breath/sample_noise_test.cpp
+          breath/sample_noise_test.cpp breath/breath_summary_test.cpp breath/rate_estimate_test.cpp
           breath/thoraco_abdominal_test.cpp breath/regional_breaths_test.cpp breath/tidal_flow_test.cpp
   LIBS breathcam::breath breathcam::sim
   LONG BreathFit.CosineFallInNoise BreathFit.BrakedFallInNoise BreathFit.SpontaneousInNoiseKeepsItsShape

@@ -98,6 +98,15 @@ void summarise(BreathSummary& r, const std::vector<double>& swing, double smooth
   const bool contradicted = !agree && spectral && r.spectral.robust && !d.empty() && !pause &&
                             std::abs(d.size() / expected - 1) > o.max_count_mismatch;
   if (contradicted) clear = false;
+  // Clear breaths no nearer (by ratio) the rhythm's count than that of a
+  // rhythm near its half or third holding a fair share of its power: the
+  // strongest peak may be the breaths' harmonic as well as the breaths
+  // merged. Halving or doubling the rate is the worst mistake there is, so
+  // neither is reported.
+  const bool octave_in_doubt =
+      contradicted && r.spectral.subharmonic_share >= o.rate.subharmonic_power_share &&
+      r.spectral.subharmonic_bpm > 0 &&
+      static_cast<double>(d.size()) <= expected * std::sqrt(r.spectral.subharmonic_bpm / *spectral);
 
   if (!agree && !clear) {
     // Breaths this weak are trusted only when their count matches the rhythm.
@@ -114,7 +123,7 @@ void summarise(BreathSummary& r, const std::vector<double>& swing, double smooth
         r.spectral.coloured_false_alarm <= o.spectrum_alone_coloured_false_alarm && no_subharmonic;
     // Whatever it stands against the white floor, a rhythm alone must also
     // stand out of the curve's own noise, drift included.
-    if (spectral && !drift_like && r.spectral.robust &&
+    if (spectral && !drift_like && r.spectral.robust && !octave_in_doubt &&
         (n >= o.spectrum_min_breath_share * n_expected || beyond_doubt || out_of_its_noise)) {
       r.rr_bpm = *spectral;
       r.rr_source = "spectrum";
@@ -136,6 +145,15 @@ void summarise(BreathSummary& r, const std::vector<double>& swing, double smooth
               "reported (the breaths are marked, unconfirmed)",
               *spectral));
       return;
+    } else if (octave_in_doubt && !drift_like) {
+      r.warnings.push_back(
+          fmt("%.0f clear breaths between the first and last peak: no nearer the %.1f that the ",
+              static_cast<double>(d.size()), expected) +
+          fmt("curve's strongest rhythm (%.1f /min) expects ", *spectral) +
+          fmt("than the %.1f of a rhythm at %.1f /min, ",
+              expected * r.spectral.subharmonic_bpm / *spectral, r.spectral.subharmonic_bpm) +
+          fmt("which holds %.0f %% of its power: the rate may be either, nothing reported",
+              100 * r.spectral.subharmonic_share));
     } else if (contradicted && !drift_like) {
       r.warnings.push_back(
           fmt("%.0f clear breaths between the first and last peak where the curve's rhythm "

@@ -299,13 +299,19 @@ RateEstimate estimate_rate(const std::vector<VolumeSample>& curve, const RateOpt
   }
   // Any sign of a fundamental below the rate, however weak: a peak out of
   // the power around it (the white floor alone would take a slow drift's
-  // power there for one).
+  // power there for one); and the strongest such peak that is a rhythm
+  // against the sensor's noise, as a share of the rate's power.
   for (int k : {2, 3}) {
     const int c = static_cast<int>(std::lround(static_cast<double>(kp) / k));
     for (int j = std::max(c - half_width, k_lo + 1); j <= std::min(c + half_width, k_hi - 1); ++j)
-      if (local_max(j))
+      if (local_max(j)) {
         r.subharmonic_false_alarm =
             std::min(r.subharmonic_false_alarm, harmonic_false_alarm(j, coloured, 1));
+        if (harmonic_false_alarm(j, sensor_floor, 1) <= o.max_false_alarm &&
+            power(j) >= o.min_peak_contrast * noise_power(j))
+          if (power(j) / power(kp) > r.subharmonic_share)
+            r.subharmonic_share = power(j) / power(kp), r.subharmonic_bpm = 60 * j * df;
+      }
   }
   // The rate: the centroid of the peak's power above the fitted noise
   // background (not the white floor: under drift the background's excess

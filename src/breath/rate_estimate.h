@@ -73,6 +73,14 @@ struct RateEstimate {
   /// alarm of a local peak near f/2 or f/3, its power alone against the
   /// fitted noise background; 1 when there is none.
   double subharmonic_false_alarm = 1;
+  /// The largest share of the rate's power held by a peak near f/2 or f/3
+  /// that is a rhythm against the sensor's own noise (its power alone, to
+  /// max_false_alarm, and min_peak_contrast × the power around it); 0 when
+  /// none. A fundamental that drift or a movement lifting the fitted
+  /// background may hide from subharmonic_false_alarm, and that a harmonic
+  /// taken for the rate leaves in the spectrum.
+  double subharmonic_share = 0;
+  double subharmonic_bpm = 0;  ///< that peak's rate; 0 when none
   /// The noise background the peak is judged against (white + power law):
   /// its exponent, and its white part ÷ the curve's sample-to-sample white.
   double background_alpha = 0, background_white = 0;

@@ -132,14 +132,15 @@ endif()
 
 # The dashboard in Debian's headless Chromium (scripts/test.sh installs
 # chromium and playwright-core). Not in the sanitizer build: it tests the
-# page, not memory, and takes about 45 s of real time.
+# page, not memory, and takes about 45 s of real time (more beside other tests:
+# the monitor calibrates from a simulated board first).
 if(NOT BREATHCAM_SANITIZE)
   find_program(NODE node)
   if(NODE AND EXISTS /usr/bin/chromium AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/dashboard/node_modules/playwright-core)
     add_test(NAME dashboard.chromium
              COMMAND ${NODE} dashboard_test.mjs $<TARGET_FILE:breathcam> ${CMAKE_BINARY_DIR}/test-artifacts
              WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/dashboard)
-    set_tests_properties(dashboard.chromium PROPERTIES TIMEOUT 180)
+    set_tests_properties(dashboard.chromium PROPERTIES TIMEOUT 360)
     # The ward's page (docs/ward.md): three simulated beds through a mosquitto of the
     # test's own (about 40 s of real time).
     find_program(MOSQUITTO_FOR_WARD mosquitto PATHS /usr/sbin)

@@ -123,6 +123,18 @@ try {
   await page.goto(url);
   check((await page.title()).includes("breathcam"), "the page loads");
   const breaths = () => page.evaluate(() => Number(document.getElementById("breaths").textContent));
+  // The page is up before the monitor has calibrated from the simulated board
+  // (about 10 s idle, 30 s and more beside other tests on two cores): the
+  // page says so, and the waits for breaths start once monitoring has.
+  let calibrationShown = false;
+  for (let k = 0; k < 750 && !stdout.includes("\nmonitoring "); ++k) {
+    calibrationShown ||= (await page.textContent("#status")).includes("calibrating");
+    await new Promise((r) => setTimeout(r, 200));
+  }
+  check(stdout.includes("\nmonitoring "), "the monitor calibrated and started monitoring");
+  await page.waitForFunction(() => document.getElementById("status").textContent.startsWith("monitoring"),
+    null, { timeout: 10000 });
+  check(true, `the page says what the monitor is doing${calibrationShown ? " (calibrating first)" : ""}`);
   await page.waitForFunction(() => Number(document.getElementById("breaths").textContent) >= 2,
     null, { timeout: 40000 });
   const n1 = await breaths();

@@ -242,10 +242,14 @@ std::vector<FittedBreath> fit_breaths_from_zero(const std::vector<VolumeSample>&
       Shape shape_paused;
       start_run(curve, guesses, run.first, m, dt, kStartPause, false, o, p_paused, shape_paused);
       const double c = solve_run(curve, ta, tb, sigma, p_paused, shape_paused, o, true);
-      // A pause shorter than a sample gap is no pause the samples showed.
+      // A plateau is seen when two samples at least lie on it, whatever the
+      // sampling's phase: two sample gaps. One sample on a short flat top
+      // cannot tell it from a corner that the cameras' interpolation and the
+      // noise have rounded (a 100 mL volume-control breath at 30 fps took a
+      // pause of 1.4 gaps, and Vt 3.5 % low; docs/breath.md).
       std::vector<double> ti;
       for (int j = 0; j < m; ++j) ti.push_back(std::exp(p_paused[j][kLogTi]));
-      const bool seen = shape_paused[kPause] * median(ti) > dt;
+      const bool seen = shape_paused[kPause] * median(ti) >= 2 * dt;
       // The paused basin is the free shape plus a pause; it is taken when it
       // fits better than the fit kept so far by more than the pause's worth by
       // the Bayesian information criterion (3 for a minute at 7 fps) and,

@@ -347,6 +347,38 @@ TEST(BreathFit, PauseFoundInNoiseAtSevenFps) {
   EXPECT_LT(std::abs(it_err / runs), 0.08);
 }
 
+// A volume-control breath with no pause (the demo's exp09: 100 mL, 30 /min,
+// IT 0.9 s) at 30 fps in the demo's noise (SNR 50), its corners rounded over
+// two frame intervals (each sample the mean of the model over the two frame
+// intervals before it, as interpolation between frames and the cameras'
+// mixture round them): no pause is taken, and Vt stays right. A plateau of a
+// sample or two fitted the rounding, its level below the corner: Vt −1.8 %
+// here, 3.5 % low on the demo (docs/breath.md, "Two sample gaps").
+TEST(BreathFit, NoPauseFromARoundedCorner) {
+  sim::VentilatorSettings v;
+  v.vt_ml = 100, v.rr_bpm = 30, v.it_s = 0.9, v.tau_s = 0.4;
+  const double fps = 30;
+  BreathOptions o;
+  o.fit.flow = FlowProfile::Constant;  // as the demo gives it
+  double vt_err = 0;
+  for (unsigned seed = 1; seed <= 6; ++seed) {
+    const auto c = sim::BreathingCurve::ventilator(v, 62, 0.37 * seed);
+    std::mt19937 rng(seed);
+    std::normal_distribution<double> noise(0, v.vt_ml / 50);
+    std::vector<VolumeSample> curve;
+    for (double t = 0.013 * seed; t < 60; t += 1 / fps) {
+      double y = 0;
+      for (int k = 0; k < 9; ++k) y += c.volume_ml(t - k * 0.25 / fps) / 9;
+      curve.push_back({t, 1000 + y + noise(rng)});
+    }
+    const BreathSummary r = analyse_breaths(curve, o);
+    ASSERT_TRUE(r.vt_ml) << "seed " << seed;
+    vt_err += *r.vt_ml / v.vt_ml - 1;
+  }
+  // Measured: −0.21 % (−1.80 % with a pause of one sample gap or more seen).
+  EXPECT_LT(std::abs(vt_err / 6), 0.005);
+}
+
 // Every case of the in-noise tests below: 15 and 30 fps, SNR 10 and 20, seeds 1–2.
 template <typename Check>
 void for_each_noisy_case(Check&& check) {

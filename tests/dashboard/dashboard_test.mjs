@@ -124,8 +124,8 @@ try {
   check((await page.title()).includes("breathcam"), "the page loads");
   const breaths = () => page.evaluate(() => Number(document.getElementById("breaths").textContent));
   // The page is up before the monitor has calibrated from the simulated board
-  // (about 10 s idle, 30 s and more beside other tests on two cores): the
-  // page says so, and the waits for breaths start once monitoring has.
+  // (29 s measured beside CI's other tests on two cores): the page says so,
+  // and the waits for breaths start once monitoring has.
   let calibrationShown = false;
   for (let k = 0; k < 750 && !stdout.includes("\nmonitoring "); ++k) {
     calibrationShown ||= (await page.textContent("#status")).includes("calibrating");

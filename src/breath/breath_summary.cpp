@@ -105,7 +105,6 @@ void summarise(BreathSummary& r, const std::vector<double>& swing, double smooth
   // neither is reported.
   const bool octave_in_doubt =
       contradicted && r.spectral.subharmonic_share >= o.rate.subharmonic_power_share &&
-      r.spectral.subharmonic_bpm > 0 &&
       static_cast<double>(d.size()) <= expected * std::sqrt(r.spectral.subharmonic_bpm / *spectral);
 
   if (!agree && !clear) {

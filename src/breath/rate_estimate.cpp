@@ -225,8 +225,9 @@ RateEstimate estimate_rate(const std::vector<VolumeSample>& curve, const RateOpt
   // transient (the patient moving) puts much power into the band, but smoothly.
   // (Not also against the fitted background: docs/breath.md, "Posture drift
   // alone", tried and not kept.)
-  auto is_rhythm = [&](int k) {
-    return harmonic_false_alarm(k, sensor_floor) <= o.max_false_alarm &&
+  // (max_harmonics: as harmonic_false_alarm's; 1 judges the peak's own power alone.)
+  auto is_rhythm = [&](int k, int max_harmonics = 3) {
+    return harmonic_false_alarm(k, sensor_floor, max_harmonics) <= o.max_false_alarm &&
            power(k) >= o.min_peak_contrast * noise_power(k);
   };
   // The strongest rhythm within bins [a, b], or −1.
@@ -307,10 +308,8 @@ RateEstimate estimate_rate(const std::vector<VolumeSample>& curve, const RateOpt
       if (local_max(j)) {
         r.subharmonic_false_alarm =
             std::min(r.subharmonic_false_alarm, harmonic_false_alarm(j, coloured, 1));
-        if (harmonic_false_alarm(j, sensor_floor, 1) <= o.max_false_alarm &&
-            power(j) >= o.min_peak_contrast * noise_power(j))
-          if (power(j) / power(kp) > r.subharmonic_share)
-            r.subharmonic_share = power(j) / power(kp), r.subharmonic_bpm = 60 * j * df;
+        if (is_rhythm(j, 1) && power(j) / power(kp) > r.subharmonic_share)
+          r.subharmonic_share = power(j) / power(kp), r.subharmonic_bpm = 60 * j * df;
       }
   }
   // The rate: the centroid of the peak's power above the fitted noise

@@ -3,15 +3,19 @@
 // (issue 12; docs/breath.md). Not a Google Benchmark: an accuracy report.
 //
 //   ./build/bench/breath_fit_bias [--seeds N] [--fps F ...] [--snr S ...] [--pattern TEXT]
+//                                 [--given-flow] [--no-gate]
 //
 // Each run: 60 s of one pattern (sim::BreathingCurve) on a 1000 mL baseline,
 // sampled at F Hz from a random phase, white Gaussian noise σ = true mean Vt ÷
-// S; analyse_breaths() with default options, and with the fit off
-// (`--no-breath-fit`). Truth: the mean Vt and IT of the breaths wholly inside
-// [0.5, 59.5] s. Printed per pattern, rate and SNR: runs that gave Vt and IT,
-// their mean error (the bias, %, s), their mean |Vt error| (%), the SD of the
-// run's IT error between runs, the mean analysis time, and how many of them
-// were warned that the curve does not settle the inspiratory flow.
+// S; analyse_breaths() with default options, with the fit's bias not taken
+// off (BreathFitOptions::bias_draws 0), and with the fit off
+// (`--no-breath-fit`). --given-flow: each pattern's flow profile given, as a
+// user who knows it gives it (constant, decelerating, sinusoidal); --no-gate:
+// Vt reported however small against the noise (BreathOptions::min_snr 0). Truth: the mean Vt and IT
+// of the breaths wholly inside [0.5, 59.5] s. Printed per pattern, rate and SNR: runs that gave Vt
+// and IT, their mean error (the bias, %, s), their mean |Vt error| (%), the SD of the run's IT
+// error between runs, the mean analysis time, and how many of them were warned that the curve does
+// not settle the inspiratory flow.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -71,11 +75,16 @@ int main(int argc, char** argv) {
   int seeds = 10;
   std::string only;  // --pattern: the patterns whose name holds this
   std::vector<double> fps, snr;
+  bool given_flow = false, gate = true;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     const bool more = i + 1 < argc;
     if (a == "--seeds" && more) {
       seeds = std::atoi(argv[++i]);
+    } else if (a == "--given-flow") {
+      given_flow = true;
+    } else if (a == "--no-gate") {
+      gate = false;
     } else if (a == "--pattern" && more) {
       only = argv[++i];
     } else if ((a == "--fps" || a == "--snr") && more) {
@@ -84,7 +93,8 @@ int main(int argc, char** argv) {
     } else {
       std::fprintf(
           stderr,
-          "usage: breath_fit_bias [--seeds N] [--fps F ...] [--snr S ...] [--pattern TEXT]\n");
+          "usage: breath_fit_bias [--seeds N] [--fps F ...] [--snr S ...] [--pattern TEXT] "
+          "[--given-flow] [--no-gate]\n");
       return 2;
     }
   }
@@ -93,12 +103,12 @@ int main(int argc, char** argv) {
   std::printf(
       "pattern | fps | SNR | runs: Vt bias / mean |Vt error| / IT bias ± SD between runs / s a "
       "run / runs warned that the curve does not settle the flow, whole-breath fit | the same, "
-      "local fits only\n");
+      "its bias not taken off | local fits only\n");
   for (const Pattern& p : patterns())
     if (std::string(p.name).find(only) != std::string::npos)
       for (double f : fps)
         for (double s : snr) {
-          Tally t[2];
+          Tally t[3];
           for (int seed = 0; seed < seeds; ++seed) {
             const sim::BreathingCurve c = make_curve(p, 100 + seed);
             double vt = 0, it = 0;
@@ -113,9 +123,15 @@ int main(int argc, char** argv) {
             for (double time = std::uniform_real_distribution<double>(0, 1 / f)(rng); time < 60;
                  time += 1 / f)
               curve.push_back({time, 1000 + c.volume_ml(time) + gauss(rng)});
-            for (int k = 0; k < 2; ++k) {
+            for (int k = 0; k < 3; ++k) {
               BreathOptions o;
-              o.fit.enabled = k == 0;
+              o.fit.enabled = k < 2;
+              if (k == 1) o.fit.bias_draws = 0;
+              if (!gate) o.min_snr = 0;
+              if (given_flow)
+                o.fit.flow = !p.ventilated      ? FlowProfile::Sinusoidal
+                             : p.insp_tau_s > 0 ? FlowProfile::Decelerating
+                                                : FlowProfile::Constant;
               const auto start = std::chrono::steady_clock::now();
               const BreathSummary r = analyse_breaths(curve, o);
               t[k].seconds +=

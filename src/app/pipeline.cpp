@@ -438,6 +438,11 @@ void add_breath_fit_flags(CLI::App* cmd, BreathFitOptions& o, const std::string&
       "--no-breath-fit", [&o] { o.enabled = false; },
       "Each breath's volumes and times from local fits around its extrema only, not from the "
       "least-squares fit of the whole breath (docs/breath.md)");
+  cmd->add_flag_callback(
+      "--no-bias-correction", [&o] { o.bias_draws = 0; },
+      "Keep the breath fit's figures as fitted: with --inspiratory-flow constant or sinusoidal "
+      "and breaths under 6 noise σ, its own bias is otherwise measured on the fitted model by a "
+      "parametric bootstrap and taken off (docs/breath.md)");
 }
 
 void add_pipeline_flags(CLI::App* cmd, PipelineOptions& o, bool with_method) {

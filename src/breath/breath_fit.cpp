@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <random>
 #include <tuple>
 #include <utility>
 
@@ -53,6 +54,86 @@ double median_interval(const std::vector<VolumeSample>& curve) {
   std::vector<double> d;
   for (size_t i = 1; i < curve.size(); ++i) d.push_back(curve[i].t_s - curve[i - 1].t_s);
   return median(d);
+}
+
+// The fit's bias in a run's noise, measured by the parametric bootstrap
+// (Efron and Tibshirani 1993, ch. 10): the fitted model's curve, each sample
+// as the fit models it (taps included), plus fresh white noise of the σ the
+// run's residuals show, each draw started by the same search on its own
+// samples and solved as the fit was; the draws' mean departure from the fit
+// estimates the fit's bias at this noise, which is taken off: inspired and
+// expired volumes by their ratio summed over the run, IT by its mean shift.
+// (Solved from the fit itself, the draws took off about 60 % of the bias:
+// the search's start is part of the estimator.) Only where the flow
+// profile is given, so that the fit frees no shape parameter that the draws
+// would have to reproduce; the pause and the braking, chosen between
+// solves, are held at the fit's (docs/breath.md, "The fit's bias taken off").
+struct RunBias {
+  double insp_ratio = 1, exp_ratio = 1, it_s = 0;
+};
+
+RunBias run_bias(const std::vector<VolumeSample>& curve, double ta, double tb, double sigma,
+                 const Params& p, const Shape& shape, const BreathFitOptions& o,
+                 const std::vector<BreathGuess>& guesses, size_t first_guess, double dt) {
+  const int m = static_cast<int>(p.size()) - 1;
+  RunBias out;
+  const bool shape_given = o.flow == FlowProfile::Constant || o.flow == FlowProfile::Sinusoidal;
+  if (o.bias_draws <= 0 || m < 1 || !shape_given) return out;
+  const auto [first, end] = samples_within(curve, ta, tb);
+  std::vector<VolumeSample> model(first, end);
+  const std::vector<double> r = residuals_within(curve, ta, tb, sigma, p, shape);
+  for (size_t i = 0; i < model.size(); ++i) model[i].volume_ml += r[i] * sigma;
+  // The draws' noise is the residuals' (each breath's five parameters taken
+  // from their degrees of freedom), as a regression's bootstrap takes it:
+  // the curve's own σ from neighbouring samples also holds some of a
+  // coarsely sampled breath (7 fps), which would make the draws too noisy.
+  double ss = 0;
+  for (double x : r) ss += x * x * sigma * sigma;
+  const double dof = static_cast<double>(r.size()) - 5.0 * m;
+  if (dof < 10) return out;
+  const double noise = std::sqrt(ss / dof);
+  std::vector<double> rise;
+  for (int j = 0; j < m; ++j) rise.push_back(std::abs(p[j][kRise]));
+  if (!(median(rise) < o.bias_max_snr * noise)) return out;
+  std::vector<std::pair<double, double>> fitted;
+  for (int j = 0; j < m; ++j) fitted.push_back(breath_volumes(p, shape, j));
+  BreathFitOptions held = o;
+  held.flow = FlowProfile::Constant;  // κ and w held; pause and braking held below
+  // Seeded by the run's place, so that the same curve gives the same figures.
+  std::mt19937_64 rng(0x9e3779b97f4a7c15ull + 1000003ull * first_guess);
+  std::normal_distribution<double> gauss(0, noise);
+  double insp = 0, insp_fit = 0, exp = 0, exp_fit = 0, dti = 0;
+  int solved = 0;
+  std::vector<VolumeSample> draw = model, full = curve;
+  const size_t i0 = static_cast<size_t>(first - curve.begin());
+  BreathFitOptions start_o = o;  // the start's search with the run's kind of flow
+  start_o.flow = shape[kMix] >= 0.5 ? FlowProfile::Sinusoidal : FlowProfile::Constant;
+  for (int b = 0; b < o.bias_draws; ++b) {
+    for (size_t i = 0; i < model.size(); ++i) draw[i].volume_ml = model[i].volume_ml + gauss(rng);
+    for (size_t i = 0; i < draw.size(); ++i) full[i0 + i].volume_ml = draw[i].volume_ml;
+    // The draw's own start, by the same search, as the fit had its own.
+    Params q;
+    Shape q_shape;
+    start_run(full, guesses, first_guess, m, dt, shape[kPause], shape[kFall] > 0.5, start_o, q,
+              q_shape);
+    q_shape = shape;
+    // Weighed with the fit's σ, as the fit was (its priors against its samples).
+    if (!std::isfinite(solve_run(draw, ta, tb, sigma, q, q_shape, held, false, false))) continue;
+    for (int j = 0; j < m; ++j) {
+      const auto [qi, qe] = breath_volumes(q, q_shape, j);
+      insp += qi, exp += qe, insp_fit += fitted[j].first, exp_fit += fitted[j].second;
+      dti += (std::exp(q[j][kLogTi]) - std::exp(p[j][kLogTi])) / m;
+    }
+    ++solved;
+  }
+  if (solved == 0 || !(insp_fit > 0) || !(exp_fit > 0)) return out;
+  // A ratio far from 1 is not a small bias to take off but a fit that the
+  // noise moves wholesale: left as fitted.
+  if (!(std::abs(insp / insp_fit - 1) < 0.5 && std::abs(exp / exp_fit - 1) < 0.5)) return out;
+  out.insp_ratio = insp / insp_fit;
+  out.exp_ratio = exp / exp_fit;
+  out.it_s = dti / solved;
+  return out;
 }
 
 }  // namespace
@@ -288,6 +369,7 @@ std::vector<FittedBreath> fit_breaths_from_zero(const std::vector<VolumeSample>&
         other_weight = 1 / (1 + std::exp(std::clamp(gap, -50.0, 50.0)));
       }
     }
+    const RunBias bias = run_bias(curve, ta, tb, sigma, p, shape, o, guesses, run.first, dt);
     for (int j = 0; j < m; ++j) {
       FittedBreath& f = out[run.first + j];
       if (have_other) {
@@ -302,6 +384,9 @@ std::vector<FittedBreath> fit_breaths_from_zero(const std::vector<VolumeSample>&
       f.t_peak_s = q[kT0] + std::exp(q[kLogTi]);
       f.t_end_s = p[j + 1][kT0];
       std::tie(f.insp_ml, f.exp_ml) = breath_volumes(p, shape, j);
+      // The fit's own bias in this run's noise, taken off (run_bias).
+      f.insp_ml /= bias.insp_ratio, f.exp_ml /= bias.exp_ratio;
+      f.t_peak_s -= bias.it_s;
       f.tau_s = std::exp(q[kLogTau]);
       f.kappa = shape[kKappa];
       f.sinusoidal_share = shape[kMix];

@@ -98,6 +98,21 @@ struct BreathFitOptions {
   /// analysis can say when the curve does not settle the flow and the
   /// figures depend on it (FittedBreath::other_flow_*). One solve more a run.
   bool compare_flow_shapes = true;
+  /// Where the flow profile is given (constant or sinusoidal: no shape
+  /// parameter fitted), the fit's own bias in the run's noise is measured and
+  /// taken off: the fitted run's curve with this many fresh draws of white
+  /// noise of its residuals' σ, each started and solved again as the fit was
+  /// (a parametric bootstrap); the breaths' volumes are divided by the draws'
+  /// mean ratio to the fit, their IT moved by the draws' mean shift. 0: off
+  /// (`--no-bias-correction`). Under a fitted shape the shape's own freedom
+  /// offsets part of the breaths' bias, which draws with the shape held do
+  /// not see (docs/breath.md, "The fit's bias taken off").
+  int bias_draws = 10;
+  /// Only runs whose median breath rises by less than this many σ: there
+  /// the bias is a few percent (+2 % at 5 σ, +7 % at 3 σ on a 10 mL
+  /// ventilator breath at 15 fps); at 10 σ it is under 1 %, and taking it off
+  /// added about as much scatter as it removed (bench/breath_fit_bias).
+  double bias_max_snr = 6;
 };
 
 /// A breath as the analysis first found it: trough, peak and end trough,

@@ -527,6 +527,50 @@ TEST(BreathFit, SaysWhenTheCurveDoesNotSettleTheFlow) {
   EXPECT_GE(said, 2);
 }
 
+// The fit's own bias in noise is measured on the fitted model and taken off
+// (a parametric bootstrap, docs/breath.md, "The fit's bias taken off").
+// Volume control, 500 mL at 20 /min, 30 fps, SNR 3 a sample, the flow given:
+// the same fits without the correction are high by a few percent, with it
+// within a percent (measured: +2.94 % as fitted, +0.49 % corrected; +1.12 %
+// when the draws were solved from the fit rather than from their own
+// search's start). A noise-free curve is left as fitted.
+TEST(BreathFit, TakesItsOwnBiasInNoiseOff) {
+  const auto clean = test::ventilator(500, 20, 0.9, 0.4, 0.37, 32);
+  BreathFitOptions o;
+  o.flow = FlowProfile::Constant;
+  BreathFitOptions off = o;
+  off.bias_draws = 0;
+  {
+    const auto curve = sample(clean, 30, 30, 0, 1);
+    const auto g = guesses(clean, 1, 29, 30, 7);
+    const auto a = fit_breaths(curve, g, 0.01, o), b = fit_breaths(curve, g, 0.01, off);
+    ASSERT_EQ(a.size(), b.size());
+    for (size_t k = 0; k < a.size(); ++k) {
+      EXPECT_NEAR(a[k].insp_ml, b[k].insp_ml, 1e-4 * b[k].insp_ml) << "breath " << k;
+      EXPECT_NEAR(a[k].t_peak_s, b[k].t_peak_s, 1e-4) << "breath " << k;
+    }
+  }
+  double with = 0, without = 0;
+  int n = 0;
+  for (unsigned seed = 1; seed <= 8; ++seed) {
+    const auto c = test::ventilator(500, 20, 0.9, 0.4, 0.23 * seed);
+    const auto curve = sample(c, 60, 30, 500.0 / 3, seed);
+    const auto g = guesses(c, 1, 59, 30, seed);
+    const auto a = fit_breaths(curve, g, 500.0 / 3, o), b = fit_breaths(curve, g, 500.0 / 3, off);
+    for (size_t k = 0; k < a.size(); ++k) {
+      if (!a[k].ok || !b[k].ok) continue;
+      with += 0.5 * (a[k].insp_ml + a[k].exp_ml) / 500 - 1;
+      without += 0.5 * (b[k].insp_ml + b[k].exp_ml) / 500 - 1;
+      ++n;
+    }
+  }
+  ASSERT_GE(n, 100);
+  std::printf("mean Vt error: %+.2f %% corrected, %+.2f %% as fitted (%d breaths)\n",
+              100 * with / n, 100 * without / n, n);
+  EXPECT_GT(without / n, 0.015);
+  EXPECT_LT(std::abs(with / n), 0.01);
+}
+
 // Off, nothing is fitted.
 TEST(BreathFit, Off) {
   sim::VentilatorSettings v;

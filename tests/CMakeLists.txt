@@ -101,7 +101,7 @@ breathcam_test(breath_tests
           breath/thoraco_abdominal_test.cpp breath/regional_breaths_test.cpp breath/tidal_flow_test.cpp
   LIBS breathcam::breath breathcam::sim
   LONG BreathFit.CosineFallInNoise BreathFit.BrakedFallInNoise BreathFit.SpontaneousInNoiseKeepsItsShape
-       BreathFit.SaysWhenTheCurveDoesNotSettleTheFlow
+       BreathFit.SaysWhenTheCurveDoesNotSettleTheFlow BreathFit.TakesItsOwnBiasInNoiseOff
        ChestDepthAnalysis.ARhythmBeyondDoubtGivesTheRateAlone ChestDepthAnalysis.DriftAloneIsNoConfidentRate
        ChestDepthAnalysis.RateAtOneMetre ChestDepthAnalysis.RateAtTwoMetres ChestDepthAnalysis.RateAtThreeMetres
        BreathMonitor.StreamedBreathsMatchTheWholeCurve BreathMonitor.TorsoLeavingTheRoiIsSignalLost

@@ -200,6 +200,9 @@ start_agent k "$dir/mon/exp10#cam0"
 start_agent l "$dir/mon/exp10#cam1"
 check record-resume 0 "cam0: [0-9]* frames written (after $killed_frames of an earlier run), [0-9]* skipped" -- "$bin" record --subscribe tcp://127.0.0.1:$port_k --subscribe tcp://127.0.0.1:$port_l --clock agent --idle-stop 2 --resume -o "$dir/net-kill"
 wait $pid_k $pid_l
+# (Once in CI, 2026-12-25, cam1's agent sent nothing to this record within 30 s; its own
+# words, should that happen again.)
+grep -q "frames sent, 0 dropped" "$dir/agent-l.txt" || { echo "agent l (cam1) said:"; tail -5 "$dir/agent-l.txt"; }
 "$bin" process "$dir/net-kill" --rig "$dir/mon/exp10/truth/rig.json" --roi $roi10 -o "$dir/net-kill-p" >/dev/null 2>&1
 cmp -s "$dir/mon-p/volume.csv" "$dir/net-kill-p/volume.csv" && echo "ok   record-resumed-equals-session" || { echo "FAIL record-resumed-equals-session"; for c in cam0 cam1; do diff "$dir/mon/exp10/$c/depth.txt" "$dir/net-kill/$c/depth.txt" | head -4; done; fail=1; }
 # A server killed while its agents go on, and started again with --resume: the frames sent

@@ -37,8 +37,8 @@ GridStart grid_start(const std::vector<VolumeSample>& curve, const BreathGuess& 
       prev ? prev->t_peak_s + 0.1 * (prev->t_end_s - prev->t_peak_s) : g.t_start_s - 0.3 * period;
   const double tb = g.t_end_s - 0.05 * period;
   std::vector<double> t, y;
-  for (const VolumeSample& v : curve)
-    if (v.t_s >= ta && v.t_s <= tb) t.push_back(v.t_s), y.push_back(v.volume_ml);
+  const auto [first, end] = samples_within(curve, ta, tb);
+  for (auto v = first; v != end; ++v) t.push_back(v->t_s), y.push_back(v->volume_ml);
   const int n = static_cast<int>(t.size());
   GridStart best;
   if (n < 8) return best;

@@ -11,11 +11,12 @@
 // off (BreathFitOptions::bias_draws 0), and with the fit off
 // (`--no-breath-fit`). --given-flow: each pattern's flow profile given, as a
 // user who knows it gives it (constant, decelerating, sinusoidal); --no-gate:
-// Vt reported however small against the noise (BreathOptions::min_snr 0). Truth: the mean Vt and IT
-// of the breaths wholly inside [0.5, 59.5] s. Printed per pattern, rate and SNR: runs that gave Vt
-// and IT, their mean error (the bias, %, s), their mean |Vt error| (%), the SD of the run's IT
-// error between runs, the mean analysis time, and how many of them were warned that the curve does
-// not settle the inspiratory flow.
+// Vt reported however small against the noise (BreathOptions::min_snr 0).
+// Truth: the mean Vt and IT of the breaths wholly inside [0.5, 59.5] s.
+// Printed per pattern, rate and SNR: runs that gave Vt and IT, their mean
+// error (the bias, %, s), their mean |Vt error| (%), the SD of the run's IT
+// error between runs, the mean analysis time, and how many of them were
+// warned that the curve does not settle the inspiratory flow.
 #include <chrono>
 #include <cmath>
 #include <cstdio>

@@ -74,7 +74,8 @@ struct RunBias {
 
 RunBias run_bias(const std::vector<VolumeSample>& curve, double ta, double tb, double sigma,
                  const Params& p, const Shape& shape, const BreathFitOptions& o,
-                 const std::vector<BreathGuess>& guesses, size_t first_guess, double dt) {
+                 const std::vector<BreathGuess>& guesses, size_t first_guess, double dt,
+                 std::vector<VolumeSample>& scratch) {
   const int m = static_cast<int>(p.size()) - 1;
   RunBias out;
   const bool shape_given = o.flow == FlowProfile::Constant || o.flow == FlowProfile::Sinusoidal;
@@ -104,17 +105,20 @@ RunBias run_bias(const std::vector<VolumeSample>& curve, double ta, double tb, d
   std::normal_distribution<double> gauss(0, noise);
   double insp = 0, insp_fit = 0, exp = 0, exp_fit = 0, dti = 0;
   int solved = 0;
-  std::vector<VolumeSample> draw = model, full = curve;
+  // The draws go into a copy of the whole curve (the start's search reads
+  // the samples around the run too), made once a fit, restored after.
+  if (scratch.empty()) scratch = curve;
+  std::vector<VolumeSample> draw = model;
   const size_t i0 = static_cast<size_t>(first - curve.begin());
   BreathFitOptions start_o = o;  // the start's search with the run's kind of flow
   start_o.flow = shape[kMix] >= 0.5 ? FlowProfile::Sinusoidal : FlowProfile::Constant;
   for (int b = 0; b < o.bias_draws; ++b) {
     for (size_t i = 0; i < model.size(); ++i) draw[i].volume_ml = model[i].volume_ml + gauss(rng);
-    for (size_t i = 0; i < draw.size(); ++i) full[i0 + i].volume_ml = draw[i].volume_ml;
+    for (size_t i = 0; i < draw.size(); ++i) scratch[i0 + i].volume_ml = draw[i].volume_ml;
     // The draw's own start, by the same search, as the fit had its own.
     Params q;
     Shape q_shape;
-    start_run(full, guesses, first_guess, m, dt, shape[kPause], shape[kFall] > 0.5, start_o, q,
+    start_run(scratch, guesses, first_guess, m, dt, shape[kPause], shape[kFall] > 0.5, start_o, q,
               q_shape);
     q_shape = shape;
     // Weighed with the fit's σ, as the fit was (its priors against its samples).
@@ -126,6 +130,7 @@ RunBias run_bias(const std::vector<VolumeSample>& curve, double ta, double tb, d
     }
     ++solved;
   }
+  for (size_t i = 0; i < model.size(); ++i) scratch[i0 + i].volume_ml = curve[i0 + i].volume_ml;
   if (solved == 0 || !(insp_fit > 0) || !(exp_fit > 0)) return out;
   // A ratio far from 1 is not a small bias to take off but a fit that the
   // noise moves wholesale: left as fitted.
@@ -191,6 +196,7 @@ std::vector<FittedBreath> fit_breaths_from_zero(const std::vector<VolumeSample>&
     else
       runs.push_back({i, 1});
   }
+  std::vector<VolumeSample> scratch;  // run_bias's draws (a copy of the curve, once needed)
   for (const Run& run : runs) {
     const int m = static_cast<int>(run.count);
     Params p;
@@ -369,7 +375,8 @@ std::vector<FittedBreath> fit_breaths_from_zero(const std::vector<VolumeSample>&
         other_weight = 1 / (1 + std::exp(std::clamp(gap, -50.0, 50.0)));
       }
     }
-    const RunBias bias = run_bias(curve, ta, tb, sigma, p, shape, o, guesses, run.first, dt);
+    const RunBias bias =
+        run_bias(curve, ta, tb, sigma, p, shape, o, guesses, run.first, dt, scratch);
     for (int j = 0; j < m; ++j) {
       FittedBreath& f = out[run.first + j];
       if (have_other) {

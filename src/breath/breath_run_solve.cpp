@@ -151,8 +151,9 @@ double solve_run(const std::vector<VolumeSample>& curve, double ta, double tb, d
   problem.AddParameterBlock(shape.data(), kShapeSlots);
   // Each sample starts in the segment its time falls in.
   int k = 0;
-  for (const VolumeSample& s : curve) {
-    if (s.t_s < ta || s.t_s > tb) continue;
+  const auto [first, end] = samples_within(curve, ta, tb);
+  for (auto it = first; it != end; ++it) {
+    const VolumeSample& s = *it;
     while (k < m && s.t_s >= p[k + 1][kT0]) ++k;
     const SampleResidual r{k, m, s.t_s, s.volume_ml, sigma, s.taps};
     if (k == 0)

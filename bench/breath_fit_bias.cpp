@@ -3,7 +3,7 @@
 // (issue 12; docs/breath.md). Not a Google Benchmark: an accuracy report.
 //
 //   ./build/bench/breath_fit_bias [--seeds N] [--fps F ...] [--snr S ...] [--pattern TEXT]
-//                                 [--given-flow] [--no-gate]
+//                                 [--given-flow] [--no-gate] [--ar1 RHO]
 //
 // Each run: 60 s of one pattern (sim::BreathingCurve) on a 1000 mL baseline,
 // sampled at F Hz from a random phase, white Gaussian noise σ = true mean Vt ÷
@@ -11,7 +11,9 @@
 // off (BreathFitOptions::bias_draws 0), and with the fit off
 // (`--no-breath-fit`). --given-flow: each pattern's flow profile given, as a
 // user who knows it gives it (constant, decelerating, sinusoidal); --no-gate:
-// Vt reported however small against the noise (BreathOptions::min_snr 0).
+// Vt reported however small against the noise (BreathOptions::min_snr 0);
+// --ar1: the noise first-order autoregressive, lag-1 correlation RHO between
+// samples (a depth camera's temporal filter), its marginal σ still Vt ÷ S.
 // Truth: the mean Vt and IT of the breaths wholly inside [0.5, 59.5] s.
 // Printed per pattern, rate and SNR: runs that gave Vt and IT, their mean
 // error (the bias, %, s), their mean |Vt error| (%), the SD of the run's IT
@@ -77,6 +79,7 @@ int main(int argc, char** argv) {
   std::string only;  // --pattern: the patterns whose name holds this
   std::vector<double> fps, snr;
   bool given_flow = false, gate = true;
+  double rho = 0;  // --ar1
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     const bool more = i + 1 < argc;
@@ -86,6 +89,8 @@ int main(int argc, char** argv) {
       given_flow = true;
     } else if (a == "--no-gate") {
       gate = false;
+    } else if (a == "--ar1" && more) {
+      rho = std::atof(argv[++i]);
     } else if (a == "--pattern" && more) {
       only = argv[++i];
     } else if ((a == "--fps" || a == "--snr") && more) {
@@ -95,7 +100,7 @@ int main(int argc, char** argv) {
       std::fprintf(
           stderr,
           "usage: breath_fit_bias [--seeds N] [--fps F ...] [--snr S ...] [--pattern TEXT] "
-          "[--given-flow] [--no-gate]\n");
+          "[--given-flow] [--no-gate] [--ar1 RHO]\n");
       return 2;
     }
   }
@@ -121,9 +126,14 @@ int main(int argc, char** argv) {
             std::mt19937_64 rng(7919ull * seed + 13);
             std::normal_distribution<double> gauss(0, vt / s);
             std::vector<VolumeSample> curve;
-            for (double time = std::uniform_real_distribution<double>(0, 1 / f)(rng); time < 60;
-                 time += 1 / f)
-              curve.push_back({time, 1000 + c.volume_ml(time) + gauss(rng)});
+            // The phase drawn first, then the noise (with ρ 0, the draws of
+            // the bench before --ar1); AR(1) stationary from the first sample.
+            const double phase = std::uniform_real_distribution<double>(0, 1 / f)(rng);
+            double noise = gauss(rng);
+            for (double time = phase; time < 60; time += 1 / f) {
+              curve.push_back({time, 1000 + c.volume_ml(time) + noise});
+              noise = rho * noise + std::sqrt(1 - rho * rho) * gauss(rng);
+            }
             for (int k = 0; k < 3; ++k) {
               BreathOptions o;
               o.fit.enabled = k < 2;

@@ -106,15 +106,15 @@ RunBias run_bias(const std::vector<VolumeSample>& curve, double ta, double tb, d
   double insp = 0, insp_fit = 0, exp = 0, exp_fit = 0, dti = 0;
   int solved = 0;
   // The draws go into a copy of the whole curve (the start's search reads
-  // the samples around the run too), made once a fit, restored after.
+  // the samples around the run too), made once a fit, restored after; the
+  // solve reads the same samples of it, [ta, tb], as the fit read of the curve.
   if (scratch.empty()) scratch = curve;
-  std::vector<VolumeSample> draw = model;
   const size_t i0 = static_cast<size_t>(first - curve.begin());
   BreathFitOptions start_o = o;  // the start's search with the run's kind of flow
   start_o.flow = shape[kMix] >= 0.5 ? FlowProfile::Sinusoidal : FlowProfile::Constant;
   for (int b = 0; b < o.bias_draws; ++b) {
-    for (size_t i = 0; i < model.size(); ++i) draw[i].volume_ml = model[i].volume_ml + gauss(rng);
-    for (size_t i = 0; i < draw.size(); ++i) scratch[i0 + i].volume_ml = draw[i].volume_ml;
+    for (size_t i = 0; i < model.size(); ++i)
+      scratch[i0 + i].volume_ml = model[i].volume_ml + gauss(rng);
     // The draw's own start, by the same search, as the fit had its own.
     Params q;
     Shape q_shape;
@@ -122,7 +122,7 @@ RunBias run_bias(const std::vector<VolumeSample>& curve, double ta, double tb, d
               q_shape);
     q_shape = shape;
     // Weighed with the fit's σ, as the fit was (its priors against its samples).
-    if (!std::isfinite(solve_run(draw, ta, tb, sigma, q, q_shape, held, false, false))) continue;
+    if (!std::isfinite(solve_run(scratch, ta, tb, sigma, q, q_shape, held, false, false))) continue;
     for (int j = 0; j < m; ++j) {
       const auto [qi, qe] = breath_volumes(q, q_shape, j);
       insp += qi, exp += qe, insp_fit += fitted[j].first, exp_fit += fitted[j].second;
